@@ -1,0 +1,123 @@
+"""A simulator-free stand-in for `csot_bench.experts.collect.DemoCollector`, for tests and dry runs.
+
+`FakeCollector` has the collector interface and produces small, seed-determined episodes with the dtypes,
+shapes and mask labels of the real observation contract. Its "simulator" is `FakeEnv`, whose state evolves
+as `state[t + 1] = state[t] + 0.1 * pad(action[t])`, so `csot-replay`'s logic can be exercised on its demos.
+
+Environment variables (so a subprocess can be tuned): `CSOT_FAKE_DELAY` (seconds slept per episode) and
+`CSOT_FAKE_FAIL_EVERY` (attempts whose seed is a multiple of it fail; default 4).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import time
+
+import numpy as np
+
+from csot_bench.labels import ACTION_DIM, MASK_LABELS, PROPRIO_DIM
+
+STATE_DIM = 12
+"""Length of the fake simulator state."""
+
+
+@dataclasses.dataclass
+class Demo:
+    """One collected episode (the same fields as `csot_bench.experts.collect.Demo`)."""
+
+    success: bool
+    """Whether the expert succeeded."""
+    obs: dict[str, np.ndarray]
+    """Observation key -> (T, ...) array; obs[t] is what action t saw."""
+    actions: np.ndarray
+    """(T, 7) float32 actions."""
+    states: np.ndarray
+    """(T, S) float64 simulator states before each action."""
+    rewards: np.ndarray
+    """(T,) float32 rewards."""
+    dones: np.ndarray
+    """(T,) bool done flags."""
+    attrs: dict
+    """instruction, task, episode_spec (JSON), seed, failure."""
+
+
+class FakeEnv:
+    """Deterministic toy dynamics with the env's replay interface (`reset(options=...)`, `step`, state)."""
+
+    def __init__(self) -> None:
+        self.unwrapped = self
+        self._state = np.zeros(STATE_DIM)
+
+    def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        """Rebuild the episode of `options["episode"]`."""
+        spec = (options or {})["episode"]
+        self._state = np.random.default_rng(spec["seed"]).normal(size=STATE_DIM)
+        return {}, {"episode": spec}
+
+    def step(self, action: np.ndarray) -> tuple[dict, float, bool, bool, dict]:
+        """Advance the toy state by the action."""
+        self._state = self._state + 0.1 * np.pad(np.asarray(action, np.float64), (0, STATE_DIM - ACTION_DIM))
+        return {}, 0.0, False, False, {}
+
+    def get_state(self) -> np.ndarray:
+        """Full state (float64, 1-D)."""
+        return self._state.copy()
+
+    def set_state(self, state: np.ndarray) -> None:
+        """Set the full state."""
+        self._state = np.asarray(state, np.float64).copy()
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+class FakeCollector:
+    """Collector interface over random, seed-determined frames (no simulator)."""
+
+    def __init__(self, env_id: str, env_kwargs: dict) -> None:
+        self.env_id = env_id
+        self.env_kwargs = dict(env_kwargs)
+        self.size = int(env_kwargs.get("image_size", 16))
+        self.cameras = tuple(env_kwargs.get("cameras", ("agentview", "wrist")))
+        self.depth = env_kwargs.get("obs_mode") == "rgbd"
+        self.delay = float(os.environ.get("CSOT_FAKE_DELAY", "0"))
+        self.fail_every = int(os.environ.get("CSOT_FAKE_FAIL_EVERY", "4"))
+
+    def collect(self, task: str, seed: int) -> Demo:
+        """One fake episode of `task`; fails when `seed % CSOT_FAKE_FAIL_EVERY == 0`."""
+        if self.delay:
+            time.sleep(self.delay)
+        rng = np.random.default_rng(seed)
+        length = int(rng.integers(4, 12))
+        h = w = self.size
+        obs: dict[str, np.ndarray] = {}
+        for cam in self.cameras:
+            obs[f"{cam}_rgb"] = rng.integers(0, 256, (length, h, w, 3), dtype=np.uint8)
+            obs[f"{cam}_mask"] = rng.integers(0, len(MASK_LABELS), (length, h, w), dtype=np.uint8)
+            if self.depth:
+                obs[f"{cam}_depth"] = rng.uniform(0.1, 3.0, (length, h, w)).astype(np.float32)
+                obs[f"{cam}_intrinsics"] = np.tile(np.eye(3, dtype=np.float32), (length, 1, 1))
+                obs[f"{cam}_extrinsics"] = np.tile(np.eye(4, dtype=np.float32), (length, 1, 1))
+        obs["proprio"] = rng.normal(size=(length, PROPRIO_DIM)).astype(np.float32)
+        actions = rng.uniform(-1, 1, (length, ACTION_DIM)).astype(np.float32)
+        spec = {"task": task, "seed": seed, "instruction": f"do {task}",
+                "scene": {"table": f"wood{seed % 3}", "light": float(seed % 5)},
+                "objects": [{"category": ["cube", "mug"][seed % 2], "colour": "red"}]}
+        env = FakeEnv()
+        env.reset(options={"episode": spec})
+        states = np.empty((length, STATE_DIM))
+        for t in range(length):
+            states[t] = env.get_state()
+            env.step(actions[t])
+        success = self.fail_every <= 0 or seed % self.fail_every != 0
+        dones = np.zeros(length, bool)
+        dones[-1] = success
+        return Demo(success=success, obs=obs, actions=actions, states=states,
+                    rewards=dones.astype(np.float32), dones=dones,
+                    attrs={"instruction": spec["instruction"], "task": task, "episode_spec": json.dumps(spec),
+                           "seed": seed, "failure": None if success else "timeout"})
+
+    def close(self) -> None:
+        """Nothing to release."""

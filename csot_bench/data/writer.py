@@ -1,0 +1,140 @@
+"""Writing demos into HDF5 groups, atomically.
+
+Every file this module produces appears under its final name only once it is complete: it is written to a
+temporary name in the same folder, flushed and fsynced, then `os.replace`d (atomic on POSIX), and the folder
+is fsynced so the rename survives a power cut.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import json
+import os
+from collections.abc import Iterator, Mapping
+from typing import Any
+
+import h5py
+import numpy as np
+
+from csot_bench.data import schema
+
+
+class DiskFullError(OSError):
+    """Raised when the disk fills up while writing; no partial output is left under the final name."""
+
+
+def write_demo(group: h5py.Group, obs: Mapping[str, np.ndarray], actions: np.ndarray, states: np.ndarray,
+               rewards: np.ndarray, dones: np.ndarray, attrs: Mapping[str, Any]) -> None:
+    """Write one demo's arrays and attributes into an (empty) HDF5 group.
+
+    Args:
+        group: The `data/demo_N` group (or the root of a part file).
+        obs: Observation key -> (T, ...) array; non-array entries such as `instruction` are skipped.
+        actions: (T, 7) actions.
+        states: (T, S) simulator states before each action.
+        rewards: (T,) rewards.
+        dones: (T,) done flags.
+        attrs: Demo attributes (`instruction`, `task`, `episode_spec` JSON, `seed`, ...); None values skipped.
+
+    Raises:
+        ValueError: if the arrays do not share one leading length T >= 1.
+    """
+    arrays = {
+        schema.ACTIONS: np.asarray(actions, dtype=np.float32),
+        schema.STATES: np.asarray(states, dtype=np.float64),
+        schema.REWARDS: np.asarray(rewards, dtype=np.float32),
+        schema.DONES: np.asarray(dones, dtype=bool),
+    }
+    length = len(arrays[schema.ACTIONS])
+    if length == 0:
+        raise ValueError("a demo needs at least one action, got T=0")
+    obs_arrays = {k: np.asarray(v) for k, v in obs.items() if isinstance(v, np.ndarray)}
+    for key, value in [*arrays.items(), *obs_arrays.items()]:
+        if value.shape[:1] != (length,):
+            raise ValueError(f"{key} has shape {value.shape}, expected leading length T={length} (of actions)")
+    for key, value in arrays.items():
+        group.create_dataset(key, data=value, **schema.dataset_options(key, value.shape))
+    obs_group = group.create_group(schema.OBS_GROUP)
+    for key in sorted(obs_arrays):
+        value = obs_arrays[key]
+        obs_group.create_dataset(key, data=value, **schema.dataset_options(key, value.shape))
+    for key, value in attrs.items():
+        if value is not None:
+            group.attrs[key] = value if not isinstance(value, (dict, list)) else json.dumps(value, sort_keys=True)
+    group.attrs[schema.ATTR_NUM_SAMPLES] = length
+
+
+def fsync_dir(path: str) -> None:
+    """fsync a directory so that renames inside it are durable (no-op where unsupported)."""
+    with contextlib.suppress(OSError):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def temp_name(final: str) -> str:
+    """Temporary name of `final` while it is being written (hidden, unique per process)."""
+    folder, name = os.path.split(final)
+    return os.path.join(folder, f".{name}.{os.getpid()}.tmp")
+
+
+@contextlib.contextmanager
+def atomic_h5(final: str) -> Iterator[h5py.File]:
+    """Open a new HDF5 file that appears as `final` only once the `with` block completes without error.
+
+    Raises:
+        DiskFullError: on ENOSPC (the temporary file is removed, `final` is untouched).
+    """
+    tmp = temp_name(final)
+    try:
+        with h5py.File(tmp, "w", libver="latest") as f:
+            yield f
+        _fsync_file(tmp)
+        os.replace(tmp, final)
+        fsync_dir(os.path.dirname(os.path.abspath(final)))
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+        if _is_disk_full(exc):
+            raise DiskFullError(errno.ENOSPC, f"disk full while writing {final}; nothing was left behind") from exc
+        raise
+
+
+def atomic_write_text(final: str, text: str) -> None:
+    """Write a small text file atomically (temp + fsync + os.replace)."""
+    tmp = temp_name(final)
+    try:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, final)
+        fsync_dir(os.path.dirname(os.path.abspath(final)))
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            os.remove(tmp)
+        if _is_disk_full(exc):
+            raise DiskFullError(errno.ENOSPC, f"disk full while writing {final}; nothing was left behind") from exc
+        raise
+
+
+def _fsync_file(path: str) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _is_disk_full(exc: BaseException) -> bool:
+    """True if `exc` or anything in its cause chain is ENOSPC (h5py wraps it in a generic OSError)."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        if isinstance(exc, OSError) and (exc.errno == errno.ENOSPC or "No space left" in str(exc)):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
