@@ -1,0 +1,141 @@
+"""`csot-replay`: re-simulate recorded demos from their episode specs and actions, and report divergence.
+
+For each demo the env is made from the file's attributes (env id and kwargs), reset to the demo's episode
+(`reset(options={"episode": spec})`), and stepped with the recorded actions; `get_state()` is compared with
+`states[t]` before every action t.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import logging
+import sys
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import h5py
+import numpy as np
+
+from csot_bench.data import schema
+from csot_bench.data.reader import DemoFileError, DemoReader
+
+logger = logging.getLogger(__name__)
+
+
+@dataclasses.dataclass(frozen=True)
+class Divergence:
+    """How far a replay strayed from the recorded states."""
+
+    max_abs: float
+    """Largest absolute difference over all steps and state entries."""
+    first_step: int | None
+    """First step whose state differs by more than the tolerance (None: none does)."""
+    steps: int
+    """Number of states compared."""
+
+    @property
+    def ok(self) -> bool:
+        """True when no step diverged."""
+        return self.first_step is None
+
+
+def compare_states(recorded: np.ndarray, replayed: np.ndarray, atol: float) -> Divergence:
+    """Compare (T, S) recorded and replayed state sequences.
+
+    A shape mismatch (the state vector changed size) diverges at step 0 with an infinite distance; a replay
+    shorter than the recording diverges at its first missing step.
+    """
+    recorded, replayed = np.asarray(recorded, np.float64), np.asarray(replayed, np.float64)
+    if recorded.ndim != 2 or replayed.ndim != 2 or recorded.shape[1] != replayed.shape[1]:
+        return Divergence(float("inf"), 0, len(recorded))
+    n = min(len(recorded), len(replayed))
+    diff = np.abs(recorded[:n] - replayed[:n]).max(axis=1) if n else np.zeros(0)
+    diff = np.where(np.isnan(diff), np.inf, diff)
+    bad = np.flatnonzero(diff > atol)
+    first = int(bad[0]) if bad.size else (n if n < len(recorded) else None)
+    return Divergence(float(diff.max()) if n else 0.0, first, len(recorded))
+
+
+def replay_states(env: Any, spec: dict, actions: np.ndarray) -> np.ndarray:
+    """States before each action when `env` replays `actions` from the episode `spec`: (T, S) float64.
+
+    Stops early (shorter result) if the episode terminates or truncates before the last action.
+    """
+    env.reset(options={"episode": spec})
+    states = []
+    for t, action in enumerate(actions):
+        states.append(np.asarray(env.unwrapped.get_state(), np.float64).copy())
+        _, _, terminated, truncated, _ = env.step(action)
+        if (terminated or truncated) and t < len(actions) - 1:
+            break
+    return np.stack(states) if states else np.zeros((0, 0))
+
+
+def default_make_env(path: str) -> Any:
+    """The env that generated a dataset file, from its `env_id` / `env_kwargs` attributes."""
+    import gymnasium
+
+    import csot_bench.envs  # noqa: F401  (registers the ids)
+
+    with h5py.File(path, "r") as f:
+        env_id = str(f.attrs[schema.ATTR_ENV_ID])
+        kwargs = json.loads(f.attrs[schema.ATTR_ENV_KWARGS])
+    # States do not depend on rendering: replay without cameras, which is much faster.
+    return gymnasium.make(env_id, **{**kwargs, "obs_mode": "state"}, disable_env_checker=True)
+
+
+def replay_file(path: str, demos: Sequence[int] | None = None, atol: float = 1e-9,
+                make_env: Callable[[str], Any] = default_make_env) -> dict[str, Divergence]:
+    """Replay demos of one file.
+
+    Args:
+        path: Dataset file.
+        demos: Demo indices (positions in the file's demo list; default all).
+        atol: Largest absolute state difference that still counts as reproduced.
+        make_env: Builds the env for a file path (tests inject one).
+
+    Returns:
+        Demo key -> Divergence.
+    """
+    out: dict[str, Divergence] = {}
+    with DemoReader([path]) as reader:
+        env = make_env(path)
+        try:
+            for i in range(len(reader.demos)) if demos is None else demos:
+                ref = reader.demos[i]
+                data = reader.read_demo(i, keys=())
+                div = compare_states(data[schema.STATES], replay_states(env, ref.spec, data[schema.ACTIONS]), atol)
+                out[ref.key] = div
+                logger.info("%s %s: max divergence %.3g, first diverging step %s", path, ref.key, div.max_abs,
+                            div.first_step)
+        finally:
+            env.close()
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of `csot-replay`; exit status 1 if any demo diverges, 2 on a bad file."""
+    p = argparse.ArgumentParser(prog="csot-replay", description=__doc__.splitlines()[0])
+    p.add_argument("path", help="dataset file")
+    p.add_argument("--demos", type=int, nargs="+", default=None, help="demo indices (default: all)")
+    p.add_argument("--atol", type=float, default=1e-9, help="tolerated absolute state difference")
+    ns = p.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        results = replay_file(ns.path, ns.demos, ns.atol)
+    except (DemoFileError, OSError) as exc:
+        print(f"csot-replay: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{'demo':12s} {'steps':>6s} {'max |diff|':>12s}  first diverging step")
+    for key, div in results.items():
+        print(f"{key:12s} {div.steps:6d} {div.max_abs:12.3g}  {'-' if div.ok else div.first_step}")
+    bad = [k for k, d in results.items() if not d.ok]
+    print(f"{len(results) - len(bad)}/{len(results)} demos reproduced within atol={ns.atol:g}"
+          + (f"; diverged: {', '.join(bad)}" if bad else ""))
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
