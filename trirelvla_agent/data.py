@@ -1,0 +1,60 @@
+"""Torch Dataset over CSOT-Bench / robomimic-layout demo files, through `csot_bench.data.reader.DemoReader`.
+
+Each item is one window: observation keys at frame t (the leading obs-horizon dim dropped when it is 1), the
+action chunk t .. t+H-1 (`actions` (H, 7), `action_is_pad` (H,)) and the instruction. The default collate of a
+DataLoader turns a list of items into the batched observation dict that the policies' processors take.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from torch.utils.data import Dataset
+
+
+class DemoWindowDataset(Dataset):
+    """Windows (demo_idx, t) of every frame of every demo.
+
+    Args:
+        paths: Dataset files.
+        action_horizon: Actions per window (the policy's chunk size).
+        obs_horizon: Observation frames per window; 1 gives arrays without the history dim.
+        keys: Observation keys to read (None: all). Missing ones raise a KeyError naming them.
+        max_windows: Keep only the first N windows (tests, overfitting checks).
+    """
+
+    def __init__(self, paths: Sequence[str | os.PathLike], action_horizon: int, obs_horizon: int = 1,
+                 keys: Sequence[str] | None = None, max_windows: int | None = None) -> None:
+        from csot_bench.data.reader import DemoReader
+
+        self.reader = DemoReader(list(paths))
+        if keys is not None:
+            missing = sorted(set(keys) - set(self.reader.obs_keys))
+            if missing:
+                raise KeyError(f"dataset {list(paths)} lacks observation keys {missing} "
+                               f"(has {list(self.reader.obs_keys)})")
+        self.keys = None if keys is None else list(keys)
+        self.obs_horizon, self.action_horizon = obs_horizon, action_horizon
+        self.index = self.reader.window_index(obs_horizon, action_horizon)
+        if max_windows is not None:
+            self.index = self.index[:max_windows]
+
+    @property
+    def stats(self) -> dict[str, dict[str, np.ndarray]]:
+        """Action / proprio statistics stored in (or combined over) the files."""
+        return self.reader.stats
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def __getitem__(self, i: int) -> dict[str, Any]:
+        demo_idx, t = (int(x) for x in self.index[i])
+        w = self.reader.get_window(demo_idx, t, self.obs_horizon, self.action_horizon, keys=self.keys)
+        if self.obs_horizon == 1:
+            w = {k: (v[0] if isinstance(v, np.ndarray) and k not in ("actions", "action_is_pad") else v)
+                 for k, v in w.items()}
+        w["actions"] = np.asarray(w["actions"], dtype=np.float32)
+        return w

@@ -1,0 +1,1 @@
+"""One folder per agent (LeRobot layout): configuration_<name>.py, modeling_<name>.py, processor_<name>.py."""
