@@ -11,7 +11,7 @@ from typing import Any
 
 import h5py
 
-from csot_bench.data import schema, stats, writer
+from csot_bench.data import integrity, schema, stats, writer
 from csot_bench.data.staging import Attempt
 from csot_bench.labels import MASK_LABELS
 
@@ -63,7 +63,9 @@ def assemble(out: str, tasks: Sequence[str], selected: Mapping[str, Sequence[Att
     """
     index = 0
     total = 0
-    with writer.atomic_h5(out) as f:
+    block = integrity.userblock_size(sum(len(selected[t]) for t in tasks))
+    ranges: dict[str, list[int]] = {}
+    with writer.atomic_h5(out, block, lambda tmp: integrity.write_index(tmp, ranges, block)) as f:
         for key, value in attrs.items():
             f.attrs[key] = value
         data = f.create_group(schema.DATA_GROUP)
@@ -84,5 +86,7 @@ def assemble(out: str, tasks: Sequence[str], selected: Mapping[str, Sequence[Att
         data.attrs["env_args"] = json.dumps(env_args, sort_keys=True)
         if index:
             stats.write_stats(f, stats.dataset_stats(f))
+        f.flush()
+        ranges.update(integrity.demo_byte_ranges(f))
     logger.info("wrote %s: %d demos, %d frames", out, index, total)
     return index

@@ -21,7 +21,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from csot_bench.data import schema, stats
+from csot_bench.data import integrity, schema, stats
 
 
 class DemoFileError(ValueError):
@@ -86,7 +86,7 @@ class DemoReader:
         try:
             f = h5py.File(path, "r")
         except (OSError, ValueError) as exc:
-            raise DemoFileError(path, None, f"cannot be opened as HDF5, truncated or corrupt ({exc})") from exc
+            raise DemoFileError(path, *integrity.explain_open_error(path, exc)) from exc
         with f:
             if schema.DATA_GROUP not in f:
                 raise DemoFileError(path, None, f"no '{schema.DATA_GROUP}' group: not a CSOT-Bench demo file")

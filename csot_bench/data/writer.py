@@ -11,7 +11,7 @@ import contextlib
 import errno
 import json
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 import h5py
@@ -82,16 +82,24 @@ def temp_name(final: str) -> str:
 
 
 @contextlib.contextmanager
-def atomic_h5(final: str) -> Iterator[h5py.File]:
+def atomic_h5(final: str, userblock_size: int = 0,
+              after_close: Callable[[str], None] | None = None) -> Iterator[h5py.File]:
     """Open a new HDF5 file that appears as `final` only once the `with` block completes without error.
+
+    Args:
+        final: Final path.
+        userblock_size: HDF5 user block to reserve at the start of the file (0 or a power of two >= 512).
+        after_close: Called with the temporary path once the file is closed, before it is renamed.
 
     Raises:
         DiskFullError: on ENOSPC (the temporary file is removed, `final` is untouched).
     """
     tmp = temp_name(final)
     try:
-        with h5py.File(tmp, "w", libver="latest") as f:
+        with h5py.File(tmp, "w", libver="latest", userblock_size=userblock_size) as f:
             yield f
+        if after_close is not None:
+            after_close(tmp)
         _fsync_file(tmp)
         os.replace(tmp, final)
         fsync_dir(os.path.dirname(os.path.abspath(final)))
