@@ -16,8 +16,8 @@ import numpy as np
 from csot_bench.sim.assets import asset_path
 
 ARM_JOINTS = tuple(f"joint{i}" for i in range(1, 8))
-HOME_QPOS = np.array([0.0, 0.196, 0.0, -2.618, 0.0, 2.94, 0.785])
-"""Home joint angles (rad): gripper pointing down above the table centre."""
+HOME_QPOS = np.array([0.0, 0.0485, 0.0, -2.5317, 0.0, 2.5802, 0.785])
+"""Home joint angles (rad): grip site at (-0.10, 0, 0.16) in the table frame, pointing straight down."""
 JOINT_KP = np.array([600.0, 600.0, 500.0, 500.0, 250.0, 150.0, 80.0])
 """Position-servo stiffness per arm joint (N m / rad)."""
 JOINT_KV = 2.0 * np.sqrt(JOINT_KP) * np.array([0.9, 0.9, 0.7, 0.7, 0.35, 0.25, 0.15])

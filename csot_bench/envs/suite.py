@@ -1,0 +1,288 @@
+"""SuiteEnv: one CSOT-Bench suite (Scene, Object, Task or Compound axis) as a gymnasium environment.
+
+## Action space
+`Box(-1, 1, (7,), float32)`, applied at 20 Hz (25 physics steps of 2 ms):
+
+| index | meaning                                   | range   | unit after scaling          |
+|-------|-------------------------------------------|---------|-----------------------------|
+| 0-2   | end-effector translation (x, y, z), world | [-1, 1] | x 0.03 m per step           |
+| 3-5   | end-effector rotation (axis-angle), world | [-1, 1] | x 0.25 rad per step         |
+| 6     | gripper                                   | [-1, 1] | -1 fully open, +1 closed    |
+
+Values outside [-1, 1] are clipped; NaN, inf or a wrong shape raise ValueError.
+
+## Observation space (`obs_mode="rgb"`, the default; `"rgbd"` adds depth and camera parameters)
+| key                  | shape, dtype          | content                                                           |
+|----------------------|-----------------------|-------------------------------------------------------------------|
+| `<cam>_rgb`          | (S, S, 3) uint8       | upright colour image, for each camera in `cameras`                |
+| `<cam>_mask`         | (S, S) uint8          | labels 0 background, 1 arm, 2 hand, 3 target, 4 reference, 5 distractor (training supervision) |
+| `<cam>_depth`        | (S, S) float32        | metres along the optical axis (rgbd)                              |
+| `<cam>_intrinsics`   | (3, 3) float32        | pinhole K in pixels, OpenCV convention (rgbd)                     |
+| `<cam>_extrinsics`   | (4, 4) float32        | world_from_camera, OpenCV axes: x right, y down, z forward (rgbd) |
+| `proprio`            | (15,) float32         | 0-2 ee position (m), 3-6 ee quaternion (w, x, y, z), 7 gripper width (m, 0-0.08), 8-14 joint angles (rad) |
+| `instruction`        | str                   | the task in words                                                 |
+
+`obs_mode="state"` (privileged, for state-based baselines) returns a flat `(STATE_DIM,)` float32 vector instead:
+proprio (15), target position and quaternion (7), reference pose (7, zeros if none), task one-hot (7), relation
+one-hot (7). Cameras: `agentview` (third person, pose randomised on the Scene axis), `wrist` (on the hand),
+`sideview` (fixed). The table frame has z = 0 on the table top; the robot base is at x = -0.56 facing +x.
+
+## Randomizations (pools and bands in `csot_bench.factors.pools`; train and test values are disjoint)
+- Scene: table, floor and wall textures; key-light azimuth, elevation, intensity and tint; third-person camera
+  azimuth, elevation and distance; distractor shapes and count.
+- Object: category (8 train, 4 held-out), size scale, colour, material, placement region of the target.
+- Task: skill x object and skill x relation combinations, and the relation "behind", held out at levels 1-3.
+`split="train"` draws the fine-tuning distribution (the same for every suite); `split="test"` shifts the suite's own
+axis (all three for Compound) at severity `level` 1-3. Every episode is an `EpisodeSpec` in `info["episode_spec"]`;
+`reset(options={"episode": spec})` rebuilds it bit for bit.
+
+## Success conditions (checked every step; the episode terminates on success)
+- reach: the gripper touches the target, the hand is still (< 5 cm/s), the target still stands on the table.
+- lift: both fingers hold the target, its lowest point is 8 cm above the table, clear of the table, moving < 5 cm/s.
+- place-on / place-in: the target rests on / inside the receptacle (contact, within its footprint, below the rim
+  for place-in), not touching the table or the gripper, settled (< 3 cm/s, < 0.5 rad/s), upright where it has one.
+- place-beside / push: the target rests on the table in the instructed relation to the reference (within 10 cm,
+  in line), released (push: not grasped) and settled.
+- stack: the target rests on top of the reference, which stands on the table; both upright; released and settled.
+Episodes are truncated at the task's step limit; a physics instability ends the episode with
+`info["physics_unstable"] = True` and the last valid observation.
+"""
+
+from __future__ import annotations
+
+import collections
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from csot_bench import labels
+from csot_bench.envs import spaces as obs_spaces
+from csot_bench.episodes.sampler import SUITES, sample_episode, suite_tasks
+from csot_bench.episodes.spec import EpisodeSpec
+from csot_bench.factors import pools
+from csot_bench.sim.controller import EEDeltaController
+from csot_bench.sim.renderer import Renderer
+from csot_bench.sim.scene import CAMERA_FOVY, SUBSTEPS, SceneModel
+from csot_bench.sim.state import SimView
+from csot_bench.tasks import TASKS
+
+OBS_MODES = ("rgb", "rgbd", "state")
+WRIST_FOVY = 75.0
+
+def _choice(name: str, value, valid) -> None:
+    if value not in valid:
+        raise ValueError(f"unknown {name} {value!r}; valid values: {list(valid)}")
+
+
+class SuiteEnv(gym.Env):
+    """A CSOT-Bench suite; see the module docstring for spaces, randomizations and success conditions."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+
+    def __init__(self, suite: str = "scene", split: str = "train", task: str | None = None, level: int = 2,
+                 image_size: int = 128, cameras: tuple[str, ...] | list[str] = labels.DEFAULT_CAMERAS,
+                 obs_mode: str = "rgb", render_mode: str | None = None, model_cache: int = 4):
+        _choice("suite", suite, SUITES)
+        _choice("split", split, pools.SPLITS)
+        _choice("level", level, pools.LEVELS)
+        _choice("obs_mode", obs_mode, OBS_MODES)
+        _choice("render_mode", render_mode, (None, "rgb_array"))
+        if not isinstance(image_size, int) or not 16 <= image_size <= 1024:
+            raise ValueError(f"image_size must be an int in [16, 1024], got {image_size!r}")
+        cameras = tuple(cameras)
+        for cam in cameras:
+            _choice("camera", cam, labels.CAMERAS)
+        if obs_mode != "state" and (not cameras or len(set(cameras)) != len(cameras)):
+            raise ValueError(f"cameras must be distinct names from {list(labels.CAMERAS)}, got {list(cameras)}")
+        self.tasks = suite_tasks(suite, split, level)
+        if task is not None:
+            _choice(f"task for {suite}/{split}/level {level}", task, self.tasks)
+        self._kwargs = dict(suite=suite, split=split, task=task, level=level, image_size=image_size,
+                            cameras=list(cameras), obs_mode=obs_mode, render_mode=render_mode, model_cache=model_cache)
+        self.suite, self.split, self.task, self.level = suite, split, task, level
+        self.image_size, self.cameras, self.obs_mode, self.render_mode = image_size, cameras, obs_mode, render_mode
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (labels.ACTION_DIM,), np.float32)
+        self.observation_space = obs_spaces.observation_space(obs_mode, cameras, image_size)
+        self._models: collections.OrderedDict[tuple, tuple[SceneModel, mujoco.MjData]] = collections.OrderedDict()
+        self._model_cache = model_cache
+        self._renderer: Renderer | None = None
+        self.episode: EpisodeSpec | None = None
+        self.scene: SceneModel | None = None
+        self.data: mujoco.MjData | None = None
+        self.view: SimView | None = None
+        self.controller: EEDeltaController | None = None
+        self._t = 0
+
+    # --- building and resetting -------------------------------------------------------------------------
+    def _scene_for(self, episode: EpisodeSpec) -> tuple[SceneModel, mujoco.MjData]:
+        key = episode.build_key()
+        if key in self._models:
+            self._models.move_to_end(key)
+        else:
+            scene = SceneModel(episode, self.image_size)
+            self._models[key] = (scene, mujoco.MjData(scene.model))
+            while len(self._models) > self._model_cache:
+                old, _ = self._models.popitem(last=False)[1]
+                if self._renderer is not None:
+                    self._renderer.release(old.model)
+        return self._models[key]
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        unknown = set(options) - {"episode"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)}; valid: ['episode']")
+        if "episode" in options:
+            episode = options["episode"]
+            episode = episode if isinstance(episode, EpisodeSpec) else EpisodeSpec.from_dict(episode)
+            _choice("episode task", episode.task, TASKS)
+        else:
+            episode_seed = int(self.np_random.integers(2**31 - 1))
+            episode = sample_episode(self.np_random, self.suite, self.split, self.level, self.task, episode_seed)
+        self.episode = episode
+        self.scene, self.data = self._scene_for(episode)
+        self.scene.apply(episode, self.data)
+        self.view = SimView(self.scene, self.data)
+        s = self.scene
+        self.controller = EEDeltaController(s.model, s.arm_qpos, s.arm_dof, s.grip_site, s.arm_act, s.finger_act, s.home_qpos)
+        self.controller.reset(self.data)
+        self._t = 0
+        self._task = TASKS[episode.task]
+        self._episode_dict, self._factors = episode.to_dict(), episode_factors(episode)
+        self._upright = self._target_upright(episode)
+        return self._observation(), self._info(False, False)
+
+    @staticmethod
+    def _target_upright(episode: EpisodeSpec) -> bool:
+        category = pools.OBJECT_CATEGORIES.get(episode.objects[0].category)
+        return bool(category.upright) if category is not None else True
+
+    # --- stepping ------------------------------------------------------------------------------------------
+    def step(self, action):
+        if self.episode is None:
+            raise RuntimeError("call reset() before step()")
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (labels.ACTION_DIM,):
+            raise ValueError(f"action must have shape ({labels.ACTION_DIM},), got {action.shape}")
+        if not np.isfinite(action).all():
+            raise ValueError(f"action has non-finite entries at indices {np.flatnonzero(~np.isfinite(action)).tolist()}")
+        action = np.clip(action, -1.0, 1.0)
+        before = self.get_state()
+        self.controller.apply(self.data, action)
+        mujoco.mj_step(self.scene.model, self.data, SUBSTEPS)
+        self.view.invalidate()
+        self._t += 1
+        if self.view.unstable():
+            self.set_state(before)
+            return self._observation(), 0.0, False, True, self._info(False, True)
+        success = self._task.success(self.view, self.episode.relation, self._upright)
+        truncated = self._t >= self.episode.max_steps and not success
+        return self._observation(), float(success), success, truncated, self._info(success, False)
+
+    # --- observations --------------------------------------------------------------------------------------
+    def _ensure_renderer(self) -> Renderer:
+        if self._renderer is None:
+            self._renderer = Renderer(self.image_size, self.image_size)
+        self._renderer.bind(self.scene.model)
+        return self._renderer
+
+    def _observation(self):
+        episode, view = self.episode, self.view
+        if self.obs_mode == "state":
+            return obs_spaces.state_vector(view, episode.task, episode.relation, len(episode.objects) > 1
+                                           and episode.objects[1].role == "reference")
+        renderer = self._ensure_renderer()
+        obs: dict[str, Any] = {}
+        depth = self.obs_mode == "rgbd"
+        for cam in self.cameras:
+            cam_id = self.scene.cam_ids[cam]
+            rgb, mask, depth_m = renderer.render(self.data, cam_id, self.scene.geom_labels, depth=depth)
+            obs[f"{cam}_rgb"], obs[f"{cam}_mask"] = rgb, mask
+            if depth:
+                obs[f"{cam}_depth"] = depth_m
+                obs[f"{cam}_intrinsics"] = renderer.intrinsics(WRIST_FOVY if cam == "wrist" else CAMERA_FOVY)
+                obs[f"{cam}_extrinsics"] = renderer.extrinsics(self.data, cam_id)
+        obs["proprio"] = view.proprio()
+        obs["instruction"] = episode.instruction
+        return obs
+
+    def _info(self, success: bool, unstable: bool) -> dict[str, Any]:
+        episode = self.episode
+        info = {"success": bool(success), "is_success": bool(success), "task": episode.task,
+                "relation": episode.relation, "instruction": episode.instruction, "step": self._t,
+                "episode_spec": self._episode_dict, "factors": self._factors}
+        if unstable:
+            info["physics_unstable"] = True
+        return info
+
+    def render(self):
+        if self.render_mode != "rgb_array" or self.episode is None:
+            return None
+        rgb, _, _ = self._ensure_renderer().render(self.data, self.scene.cam_ids["agentview"])
+        return rgb
+
+    # --- state, pickling, closing ---------------------------------------------------------------------------
+    def get_state(self) -> np.ndarray:
+        """The full physics state (time, qpos, qvel, act, ...) as float64, for demos and replay."""
+        m, d = self.scene.model, self.data
+        size = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        state = np.empty(size)
+        mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        return state
+
+    def set_state(self, state: np.ndarray) -> None:
+        m, d = self.scene.model, self.data
+        size = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        state = np.asarray(state, dtype=np.float64)
+        if state.shape != (size,):
+            raise ValueError(f"state must have shape ({size},) for this episode, got {state.shape}")
+        mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_forward(m, d)
+        self.view.invalidate()
+
+    def __getstate__(self):
+        snapshot = None
+        if self.episode is not None:
+            snapshot = {"episode": self.episode.to_dict(), "physics": self.get_state(), "ctrl": self.data.ctrl.copy(),
+                        "warmstart": self.data.qacc_warmstart.copy(), "t": self._t,
+                        "goal": (self.controller.goal_pos.copy(), self.controller.goal_quat.copy())}
+        rng = self._np_random.bit_generator.state if self._np_random is not None else None
+        return {"kwargs": self._kwargs, "snapshot": snapshot, "rng": rng}
+
+    def __setstate__(self, state):
+        self.__init__(**state["kwargs"])
+        if state["rng"] is not None:
+            self._np_random = np.random.Generator(np.random.PCG64())
+            self._np_random.bit_generator.state = state["rng"]
+        snap = state["snapshot"]
+        if snap is not None:
+            rng = self._np_random
+            self.reset(options={"episode": snap["episode"]})
+            self._np_random = rng
+            self.set_state(snap["physics"])
+            self.data.ctrl[:] = snap["ctrl"]
+            self.data.qacc_warmstart[:] = snap["warmstart"]
+            self._t = snap["t"]
+            self.controller.goal_pos, self.controller.goal_quat = snap["goal"]
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self._models.clear()
+
+
+def episode_factors(episode: EpisodeSpec) -> dict[str, Any]:
+    """Flat factor values of an episode (for per-factor breakdowns of results)."""
+    target = episode.objects[0]
+    factors = {f"scene.{k}": v for k, v in episode.scene.__dict__.items()}
+    factors.update({"object.category": target.category, "object.scale": target.scale, "object.color": target.color,
+                    "object.material": target.material, "object.x": target.xy[0], "object.y": target.xy[1],
+                    "task.skill": TASKS[episode.task].skill, "task.relation": episode.relation,
+                    "scene.distractors": sum(o.role == "distractor" for o in episode.objects)})
+    reference = [o for o in episode.objects if o.role == "reference"]
+    factors["object.reference"] = reference[0].category if reference else None
+    return factors

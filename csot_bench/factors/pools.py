@@ -1,0 +1,148 @@
+"""Every factor of variation of CSOT-Bench and its disjoint train and test pools, kept as data in one place.
+
+The three axes follow paper section 4.1: Scene (textures, lighting, camera pose, distractors), Object (category,
+size, colour and material, placement region) and Task (skill x object x goal-relation combinations). Each factor
+has a train pool (the fine-tuning distribution) and a test pool with no value in common; continuous factors
+have a test band per severity `level` (1 mild .. 3 severe) that lies outside the train range. Changing any value
+here changes the benchmark: bump the `-vN` of the env ids and EPISODE_LIST_VERSION.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+LEVELS = (1, 2, 3)
+SPLITS = ("train", "test")
+
+
+@dataclass(frozen=True)
+class Category:
+    """An object category: its shape and the words the instructions use for it."""
+
+    name: str
+    """Noun used in instructions ("block", "bottle", ...)."""
+    shape: str
+    """`box`, `cylinder`, `sphere`, `capsule`, `ellipsoid`, `prism<N>` (an N-sided prism mesh made here) or
+    `mesh:<stem>` (a robosuite object mesh)."""
+    size: tuple[float, ...]
+    """Shape parameters in metres at scale 1: box half-sizes (x, y, z); cylinder/capsule (radius, half-height);
+    sphere (radius,); ellipsoid half-axes; prism (circumradius, half-height); mesh: the uniform mesh scale."""
+    upright: bool = True
+    """Whether the object has an upright pose that a placement must keep (false for balls)."""
+    stackable: bool = False
+    """Whether its top is flat enough to stack on."""
+
+
+# fmt: off
+OBJECT_CATEGORIES: dict[str, Category] = {c.name: c for c in (
+    # train pool (8)
+    Category("block", "box", (0.022, 0.022, 0.022), stackable=True),
+    Category("canister", "cylinder", (0.022, 0.03), stackable=True),
+    Category("ball", "sphere", (0.025,), upright=False),
+    Category("bottle", "mesh:bottle", (0.6,)),
+    Category("can", "mesh:can", (0.8,), stackable=True),
+    Category("milk carton", "mesh:milk", (0.65,)),
+    Category("hexagonal prism", "prism6", (0.025, 0.022), stackable=True),
+    Category("bread", "mesh:bread", (0.8,)),
+    # test pool (4): held-out categories
+    Category("lemon", "mesh:lemon", (1.0,), upright=False),
+    Category("cereal box", "mesh:cereal", (0.55,)),
+    Category("triangular prism", "prism3", (0.03, 0.02), stackable=True),
+    Category("capsule", "capsule", (0.018, 0.018)),
+)}
+# fmt: on
+OBJECTS = {
+    "train": ("block", "canister", "ball", "bottle", "can", "milk carton", "hexagonal prism", "bread"),
+    "test": ("lemon", "cereal box", "triangular prism", "capsule"),
+}
+
+RECEPTACLES: dict[str, Category] = {c.name: c for c in (
+    Category("plate", "plate", (0.075, 0.008)),
+    Category("tray", "tray", (0.08, 0.065, 0.01)),
+    Category("bin", "bin", (0.075, 0.075, 0.035)),
+    Category("hexagonal plate", "hexplate", (0.08, 0.008)),
+    Category("basket", "basket", (0.08, 0.04)),
+)}
+"""Reference objects of `place-on` (flat: plate, tray, hexagonal plate) and `place-in` (walled: bin, basket)."""
+RECEPTACLE_POOLS = {
+    "on": {"train": ("plate", "tray"), "test": ("hexagonal plate",)},
+    "inside": {"train": ("bin",), "test": ("basket",)},
+}
+
+STACK_BASES = {"train": ("block", "canister"), "test": ("hexagonal prism",)}
+"""Categories a `stack` target is put on (scaled up x1.3 so the top object fits)."""
+
+COLORS: dict[str, tuple[float, float, float]] = {
+    "red": (0.85, 0.12, 0.1), "green": (0.15, 0.65, 0.2), "blue": (0.12, 0.3, 0.85),
+    "yellow": (0.95, 0.85, 0.1), "orange": (0.95, 0.5, 0.08), "purple": (0.55, 0.2, 0.7),
+    "pink": (0.98, 0.55, 0.7), "cyan": (0.1, 0.8, 0.85), "brown": (0.45, 0.28, 0.12), "black": (0.08, 0.08, 0.09),
+}
+COLOR_POOLS = {"train": ("red", "green", "blue", "yellow", "orange", "purple"), "test": ("pink", "cyan", "brown", "black")}
+
+MATERIALS: dict[str, tuple[float, float]] = {"matte": (0.05, 0.05), "plastic": (0.4, 0.3), "glossy": (0.9, 0.9), "metallic": (1.0, 0.6)}
+"""Material name -> (specular, shininess) of the object's surface."""
+MATERIAL_POOLS = {"train": ("matte", "plastic"), "test": ("glossy", "metallic")}
+
+SCALE_RANGES = {"train": ((0.9, 1.1),), 1: ((0.8, 0.88), (1.12, 1.18)), 2: ((0.75, 0.8), (1.18, 1.24)), 3: ((0.7, 0.75), (1.24, 1.3))}
+"""Uniform size scale of target and reference objects: train range, then test bands per level (disjoint)."""
+
+PLACEMENT_REGIONS = {
+    "train": ((-0.16, 0.10), (-0.17, 0.17)),
+    1: ((0.10, 0.15), (-0.17, 0.17)),
+    2: ((-0.16, 0.15), (0.17, 0.24)),
+    3: ((-0.16, 0.15), (-0.24, -0.17)),
+}
+"""Object-axis placement region of the task objects' centre, ((x_lo, x_hi), (y_lo, y_hi)) in the table frame
+(the robot base is at x = -0.56, facing +x). Test levels are bands outside the train rectangle; for the other
+suites the train region is used."""
+
+# Scene axis.
+TEXTURES = {
+    "table": {"train": ("light-wood", "dark-wood", "gray-woodgrain", "wood-varnished-panels"), "test": ("blue-wood", "red-wood", "steel-brushed", "ceramic")},
+    "floor": {"train": ("light-gray-floor-tile", "wood-tiles", "gray-felt"), "test": ("dirt", "steel-scratched", "clay")},
+    "wall": {"train": ("white-plaster", "light-gray-plaster", "cream-plaster", "white-bricks"), "test": ("pink-plaster", "yellow-plaster", "gray-plaster", "brass-ambra")},
+}
+"""robosuite texture stems per surface."""
+
+LIGHT = {
+    # (azimuth deg, elevation deg) of the key light direction, intensity, colour temperature shift
+    "azimuth": {"train": ((-30.0, 30.0),), 1: ((30.0, 60.0), (-60.0, -30.0)), 2: ((60.0, 100.0), (-100.0, -60.0)), 3: ((100.0, 150.0), (-150.0, -100.0))},
+    "elevation": {"train": ((55.0, 80.0),), 1: ((45.0, 55.0),), 2: ((35.0, 45.0),), 3: ((25.0, 35.0),)},
+    "intensity": {"train": ((0.6, 0.9),), 1: ((0.45, 0.55), (0.95, 1.05)), 2: ((0.35, 0.45), (1.05, 1.15)), 3: ((0.25, 0.35), (1.15, 1.3))},
+    "tint": {"train": ((-0.05, 0.05),), 1: ((-0.15, -0.08), (0.08, 0.15)), 2: ((-0.25, -0.15), (0.15, 0.25)), 3: ((-0.35, -0.25), (0.25, 0.35))},
+}
+"""Key-light factors: direction (azimuth, elevation), intensity and tint (+ warm, - cool)."""
+
+CAMERA = {
+    "azimuth": {"train": ((-8.0, 8.0),), 1: ((8.0, 16.0), (-16.0, -8.0)), 2: ((16.0, 26.0), (-26.0, -16.0)), 3: ((26.0, 38.0), (-38.0, -26.0))},
+    "elevation": {"train": ((28.0, 36.0),), 1: ((36.0, 42.0), (22.0, 28.0)), 2: ((42.0, 48.0), (18.0, 22.0)), 3: ((48.0, 56.0), (14.0, 18.0))},
+    "distance": {"train": ((1.0, 1.1),), 1: ((0.92, 1.0), (1.1, 1.18)), 2: ((0.86, 0.92), (1.18, 1.26)), 3: ((0.8, 0.86), (1.26, 1.34))},
+}
+"""Third-person camera pose about the look-at point: azimuth from the table's +x axis, elevation, distance (m)."""
+
+DISTRACTORS: dict[str, Category] = {c.name: c for c in (
+    Category("die", "box", (0.015, 0.015, 0.015)),
+    Category("marble", "sphere", (0.016,), upright=False),
+    Category("peg", "cylinder", (0.01, 0.03)),
+    Category("domino", "box", (0.025, 0.012, 0.006)),
+    Category("pyramid", "prism4", (0.022, 0.02)),
+    Category("wedge", "prism3", (0.02, 0.012)),
+    Category("egg", "ellipsoid", (0.016, 0.016, 0.022), upright=False),
+    Category("pentagon", "prism5", (0.02, 0.01)),
+)}
+DISTRACTOR_POOLS = {"train": ("die", "marble", "peg", "domino"), "test": ("pyramid", "wedge", "egg", "pentagon")}
+DISTRACTOR_COUNT = {"train": (0, 2), 1: (1, 2), 2: (2, 3), 3: (3, 4)}
+"""Inclusive (min, max) number of distractors: train, then per test level."""
+DISTRACTOR_COLORS = ("white", "gray", "beige", "teal")
+DISTRACTOR_RGB = {"white": (0.9, 0.9, 0.9), "gray": (0.5, 0.5, 0.52), "beige": (0.85, 0.78, 0.6), "teal": (0.1, 0.5, 0.5)}
+
+# Task axis: skills, goal relations and which combinations are seen in training.
+SPATIAL_RELATIONS = ("left of", "right of", "in front of", "behind")
+"""Relations in the robot's frame: left = +y, front = +x (away from the robot base)."""
+TASK_HELD_OUT = {
+    1: {"skill_object": (("lift", "bottle"), ("place-in", "can"), ("stack", "canister"), ("push", "block"), ("reach", "bread"))},
+    2: {"skill_relation": (("push", "right of"), ("place-beside", "in front of"))},
+    3: {"relation": ("behind",)},
+}
+"""Task-axis test combinations, never sampled by any train split: level 1 holds out skill x object pairs, level 2
+skill x relation pairs, level 3 a goal relation ("behind") that no training task uses."""

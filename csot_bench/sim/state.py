@@ -1,0 +1,110 @@
+"""Read-only views of the simulator state that tasks (success predicates) and experts share."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from csot_bench.sim import geometry, robot
+from csot_bench.sim.scene import SceneModel
+
+TABLE, FINGER1, FINGER2, HAND = -1, -2, -3, -4
+
+
+class SimView:
+    """Positions, velocities and contacts of the scene's objects, by object index (the episode's order)."""
+
+    def __init__(self, scene: SceneModel, data: mujoco.MjData):
+        self.scene, self.model, self.data = scene, scene.model, data
+        entity = np.zeros(self.model.ngeom, dtype=np.int64)
+        entity[scene.table_geom] = TABLE
+        entity[scene.hand_geoms] = HAND
+        entity[scene.finger_geoms[1]] = FINGER1
+        entity[scene.finger_geoms[2]] = FINGER2
+        for i, geoms in enumerate(scene.obj_geoms):
+            entity[geoms] = i + 1
+        self._entity = entity
+        self._pairs: np.ndarray | None = None
+        self.footprint = scene.footprint
+        self.half_height = scene.top_height
+
+    def invalidate(self) -> None:
+        """Forget cached contacts (call after every physics step)."""
+        self._pairs = None
+
+    def _contact_entities(self) -> np.ndarray:
+        if self._pairs is None:
+            geoms = self.data.contact.geom[: self.data.ncon]
+            self._pairs = self._entity[geoms] if len(geoms) else np.zeros((0, 2), dtype=np.int64)
+        return self._pairs
+
+    def touching(self, i: int, other: int) -> bool:
+        """Whether object `i` touches `other`: another object index, or TABLE, FINGER1, FINGER2, HAND."""
+        a, b = i + 1, (other + 1 if other >= 0 else other)
+        pairs = self._contact_entities()
+        return bool(np.any(((pairs[:, 0] == a) & (pairs[:, 1] == b)) | ((pairs[:, 0] == b) & (pairs[:, 1] == a))))
+
+    def touching_gripper(self, i: int) -> bool:
+        return any(self.touching(i, part) for part in (FINGER1, FINGER2, HAND))
+
+    def grasped(self, i: int) -> bool:
+        """Both fingers touch object `i`."""
+        return self.touching(i, FINGER1) and self.touching(i, FINGER2)
+
+    def pos(self, i: int) -> np.ndarray:
+        return self.data.xpos[self.scene.obj_bodies[i]]
+
+    def quat(self, i: int) -> np.ndarray:
+        return self.data.xquat[self.scene.obj_bodies[i]]
+
+    def bottom(self, i: int) -> float:
+        """Height of the object's lowest point above the table when upright (m)."""
+        return float(self.pos(i)[2] - self.scene.rest_height[i])
+
+    def top(self, i: int) -> float:
+        return float(self.pos(i)[2] + self.half_height[i])
+
+    def speed(self, i: int) -> tuple[float, float]:
+        """(linear m/s, angular rad/s) speed of object `i`."""
+        adr = self.scene.obj_dof[i]
+        qvel = self.data.qvel[adr : adr + 6]
+        return float(np.linalg.norm(qvel[:3])), float(np.linalg.norm(qvel[3:]))
+
+    def settled(self, i: int, lin: float = 0.03, ang: float = 0.5) -> bool:
+        v, w = self.speed(i)
+        return v < lin and w < ang
+
+    def tilt(self, i: int) -> float:
+        return geometry.tilt_angle(self.quat(i))
+
+    def ee_pos(self) -> np.ndarray:
+        return self.data.site_xpos[self.scene.grip_site]
+
+    def ee_quat(self) -> np.ndarray:
+        return geometry.quat_from_mat(self.data.site_xmat[self.scene.grip_site].reshape(3, 3))
+
+    def ee_speed(self) -> float:
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.scene.grip_site, vel, 0)
+        return float(np.linalg.norm(vel[3:]))
+
+    def gripper_width(self) -> float:
+        q = self.data.qpos[self.scene.finger_qpos]
+        return float(q[0] - q[1])
+
+    def joint_pos(self) -> np.ndarray:
+        return self.data.qpos[self.scene.arm_qpos]
+
+    def proprio(self) -> np.ndarray:
+        """The 15-D proprioception of `csot_bench.labels.PROPRIO_LAYOUT`."""
+        return np.concatenate([self.ee_pos(), self.ee_quat(), [self.gripper_width()], self.joint_pos()]).astype(np.float32)
+
+    def unstable(self) -> bool:
+        """Whether the simulation has diverged (non-finite state or a MuJoCo instability warning)."""
+        d = self.data
+        bad_warning = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+        return bad_warning or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
+
+    @property
+    def finger_open(self) -> float:
+        return 2 * robot.FINGER_OPEN
