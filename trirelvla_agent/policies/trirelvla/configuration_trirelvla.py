@@ -234,6 +234,7 @@ ABLATIONS: dict[str, dict[str, Any]] = {
 }
 """Named settings of the ablations of paper Tables 2 (basic, no_graph), 3 (*_only), 4 (no_aux_losses),
 5 (no_hand_proprio), 6 (no_task_ground*), 7 (no_bottleneck)."""
+TriRelVLAConfig.ablations = ABLATIONS  # what `csot-train --ablation NAME` looks up
 
 register_agent(
     "trirelvla",

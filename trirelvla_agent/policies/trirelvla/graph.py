@@ -80,12 +80,14 @@ class TaskGuidedNodes(nn.Module):
 class RelationEdges(nn.Module):
     """The four relation-specific edge encoders phi_to, phi_th, phi_oh, phi_oo on a dense (N, N) layout."""
 
-    def __init__(self, d: int, contact_radius: float) -> None:
+    def __init__(self, d: int, contact_radius: float, components: tuple[str, ...], n_objects: int) -> None:
         super().__init__()
-        self.phi_oh = _mlp(2 * d + 3 + 3 + 1 + 1, d)
-        self.phi_oo = _mlp(2 * d + 3 + 6 + 1, d)
-        self.phi_to = _mlp(2 * d, d)
-        self.phi_th = _mlp(2 * d, d)
+        has = set(components)
+        # only the encoders of edge types whose two ends exist (paper Table 3 keeps one component)
+        self.phi_oh = _mlp(2 * d + 3 + 3 + 1 + 1, d) if {"object", "hand"} <= has else None
+        self.phi_oo = _mlp(2 * d + 3 + 6 + 1, d) if "object" in has and n_objects > 1 else None
+        self.phi_to = _mlp(2 * d, d) if {"task", "object"} <= has else None
+        self.phi_th = _mlp(2 * d, d) if {"task", "hand"} <= has else None
         self.radius = contact_radius
 
     def forward(self, nodes: dict, hand_pos: torch.Tensor, hand_rot: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -167,7 +169,7 @@ class RelationalGraph(nn.Module):
         d = config.d_model
         self.hand_proprio = config.hand_proprio
         self.nodes = TaskGuidedNodes(d, config.task_ground_object, config.task_ground_hand)
-        self.edges = RelationEdges(d, config.contact_radius)
+        self.edges = RelationEdges(d, config.contact_radius, config.components, config.n_object_queries)
         self.layers = nn.ModuleList(RelationAwareLayer(d, config.graph_heads) for _ in range(config.graph_layers))
 
     def forward(self, triad: dict, emb: dict, proprio: torch.Tensor) -> dict[str, torch.Tensor]:

@@ -135,6 +135,12 @@ class TriRelVLAPolicy(nn.Module):
         """Action/proprio statistics of the training data (the reader's `stats`)."""
         self.normalizer.set_stats(stats)
 
+    def dataset_keys(self, available: tuple[str, ...] | list[str]) -> list[str]:
+        """Observation keys to read from a dataset: the inputs, plus the masks when the data has them."""
+        keys = [k for k in self.processor.required_keys() if k != "instruction"]
+        masks = [f"{c}_mask" for c in self.config.cameras]
+        return keys + [m for m in masks if m in available]
+
     def prepare(self, batch: dict[str, Any], batched: bool = True) -> dict[str, torch.Tensor]:
         return batch if "images" in batch else self.processor(batch, self.normalizer, batched=batched)
 
