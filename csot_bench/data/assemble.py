@@ -26,8 +26,12 @@ def package_version() -> str:
         return "unknown"
 
 
-def file_attrs(env_id: str, env_kwargs: Mapping[str, Any], generation_args: Mapping[str, Any],
-               run_info: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def file_attrs(
+    env_id: str,
+    env_kwargs: Mapping[str, Any],
+    generation_args: Mapping[str, Any],
+    run_info: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
     """Root attributes of a dataset file (see `schema`), JSON-encoding the dict-valued ones."""
     return {
         schema.ATTR_FORMAT_VERSION: schema.FORMAT_VERSION,
@@ -41,8 +45,9 @@ def file_attrs(env_id: str, env_kwargs: Mapping[str, Any], generation_args: Mapp
     }
 
 
-def assemble(out: str, tasks: Sequence[str], selected: Mapping[str, Sequence[Attempt]],
-             attrs: Mapping[str, Any]) -> int:
+def assemble(
+    out: str, tasks: Sequence[str], selected: Mapping[str, Sequence[Attempt]], attrs: Mapping[str, Any]
+) -> int:
     """Write the final dataset to `out` atomically (via a temporary file and `os.replace`).
 
     Demos are numbered `demo_0, demo_1, ...` task by task in the order of `tasks`, each task's demos in
@@ -81,8 +86,11 @@ def assemble(out: str, tasks: Sequence[str], selected: Mapping[str, Sequence[Att
                 index += 1
         data.attrs["total"] = total
         data.attrs["num_demos"] = index
-        env_args = {"env_name": attrs.get(schema.ATTR_ENV_ID), "type": "csot_bench",
-                    "env_kwargs": json.loads(attrs.get(schema.ATTR_ENV_KWARGS, "{}"))}
+        env_args = {
+            "env_name": attrs.get(schema.ATTR_ENV_ID),
+            "type": "csot_bench",
+            "env_kwargs": json.loads(attrs.get(schema.ATTR_ENV_KWARGS, "{}")),
+        }
         data.attrs["env_args"] = json.dumps(env_args, sort_keys=True)
         if index:
             stats.write_stats(f, stats.dataset_stats(f))

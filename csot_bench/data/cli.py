@@ -64,10 +64,12 @@ def info(paths: Sequence[str], verify: bool = False) -> str:
         size = os.path.getsize(path) / 2**20
         mine = [d for d in reader.demos if d.path == path]
         splits[str(kwargs.get("split"))] += len(mine)
-        lines += [f"{path}  ({size:.1f} MiB)",
-                  f"  env {attrs.get(schema.ATTR_ENV_ID)}  {json.dumps(kwargs, sort_keys=True)}",
-                  f"  csot-bench {attrs.get(schema.ATTR_PACKAGE_VERSION)}, created {attrs.get(schema.ATTR_CREATED)}",
-                  f"  generation args {attrs.get(schema.ATTR_GENERATION_ARGS)}"]
+        lines += [
+            f"{path}  ({size:.1f} MiB)",
+            f"  env {attrs.get(schema.ATTR_ENV_ID)}  {json.dumps(kwargs, sort_keys=True)}",
+            f"  csot-bench {attrs.get(schema.ATTR_PACKAGE_VERSION)}, created {attrs.get(schema.ATTR_CREATED)}",
+            f"  generation args {attrs.get(schema.ATTR_GENERATION_ARGS)}",
+        ]
     frames = sum(d.num_samples for d in reader.demos)
     lines.append(f"demos {len(reader.demos)}, frames {frames}, obs keys {', '.join(reader.obs_keys)}")
     lines.append("per split: " + ", ".join(f"{k} {n}" for k, n in sorted(splits.items())))
@@ -86,7 +88,9 @@ def info(paths: Sequence[str], verify: bool = False) -> str:
         lines.append(f"  {field}: {_format_counts(factors[field])}")
     if reader.stats:
         for key, st in reader.stats.items():
-            lines.append(f"stats {key}: q01 {np.round(st['q01'].astype(float), 3).tolist()}  q99 {np.round(st['q99'].astype(float), 3).tolist()}")
+            lines.append(
+                f"stats {key}: q01 {np.round(st['q01'].astype(float), 3).tolist()}  q99 {np.round(st['q99'].astype(float), 3).tolist()}"
+            )
     reader.close()
     return "\n".join(lines)
 

@@ -25,8 +25,12 @@ from csot_bench.data.workers import DEFAULT_COLLECTOR
 
 logger = logging.getLogger(__name__)
 
-_SUITE_IDS = {"scene": "CSOT/Scene-v0", "object": "CSOT/Object-v0", "task": "CSOT/Task-v0",
-              "compound": "CSOT/Compound-v0"}
+_SUITE_IDS = {
+    "scene": "CSOT/Scene-v0",
+    "object": "CSOT/Object-v0",
+    "task": "CSOT/Task-v0",
+    "compound": "CSOT/Compound-v0",
+}
 
 
 def suite_ids() -> dict[str, str]:
@@ -103,8 +107,13 @@ class GenerateConfig:
     @property
     def env_kwargs(self) -> dict:
         """Keyword arguments of `gymnasium.make` for the collector's env (JSON-serialisable)."""
-        return {"split": self.split, "level": self.level, "image_size": self.image_size,
-                "cameras": list(self.cameras), "obs_mode": "rgbd" if self.depth else "rgb"}
+        return {
+            "split": self.split,
+            "level": self.level,
+            "image_size": self.image_size,
+            "cameras": list(self.cameras),
+            "obs_mode": "rgbd" if self.depth else "rgb",
+        }
 
     @property
     def max_attempts(self) -> int:
@@ -113,9 +122,18 @@ class GenerateConfig:
 
     def content_args(self, tasks: Sequence[str]) -> dict:
         """The arguments that determine the dataset's content (compared on resume)."""
-        return {"suite": self.suite, "split": self.split, "episodes_per_task": self.episodes_per_task,
-                "level": self.level, "seed": self.seed, "tasks": list(tasks), "image_size": self.image_size,
-                "cameras": list(self.cameras), "depth": self.depth, "collector": self.collector}
+        return {
+            "suite": self.suite,
+            "split": self.split,
+            "episodes_per_task": self.episodes_per_task,
+            "level": self.level,
+            "seed": self.seed,
+            "tasks": list(tasks),
+            "image_size": self.image_size,
+            "cameras": list(self.cameras),
+            "depth": self.depth,
+            "collector": self.collector,
+        }
 
 
 class GenerationError(RuntimeError):
@@ -155,13 +173,20 @@ def generate(cfg: GenerateConfig, progress: bool = True) -> dict[str, dict]:
         short = [t for t in tasks if selected.get(t) is None]
         if short:
             raise GenerationError(
-                "attempt budget exhausted for " + ", ".join(
+                "attempt budget exhausted for "
+                + ", ".join(
                     f"{t} ({summary[t]['successes']}/{cfg.episodes_per_task} successes in {summary[t]['attempts']}"
-                    " attempts)" for t in short)
-                + f"; re-run with a larger --max-attempts-factor to resume from {parts_dir}")
-        attrs = assemble.file_attrs(cfg.env_id, cfg.env_kwargs, args,
-                                    {"workers": cfg.workers, "max_attempts_factor": cfg.max_attempts_factor,
-                                     "summary": summary})
+                    " attempts)"
+                    for t in short
+                )
+                + f"; re-run with a larger --max-attempts-factor to resume from {parts_dir}"
+            )
+        attrs = assemble.file_attrs(
+            cfg.env_id,
+            cfg.env_kwargs,
+            args,
+            {"workers": cfg.workers, "max_attempts_factor": cfg.max_attempts_factor, "summary": summary},
+        )
         assemble.assemble(cfg.out, tasks, {t: [done[t][a] for a in selected[t]] for t in tasks}, attrs)
     finally:
         os.close(lock_fd)
@@ -175,8 +200,10 @@ def _check_existing(path: str, args: dict) -> None:
     diff = staging.manifest_diff(stored, args)
     if diff:
         raise staging.ArgumentMismatchError(
-            f"{path} exists and was generated with other arguments: " + "; ".join(diff)
-            + ". Choose another --out or delete the file.")
+            f"{path} exists and was generated with other arguments: "
+            + "; ".join(diff)
+            + ". Choose another --out or delete the file."
+        )
 
 
 def _summary(tasks: Sequence[str], done: dict, selected: dict) -> dict[str, dict]:
@@ -188,8 +215,12 @@ def _summary(tasks: Sequence[str], done: dict, selected: dict) -> dict[str, dict
             if not rec.success:
                 failures[str(rec.failure)] = failures.get(str(rec.failure), 0) + 1
         sel = selected.get(task)
-        out[task] = {"successes": len(sel) if sel is not None else sum(r.success for r in recs),
-                     "attempts": len(recs), "failed": sum(not r.success for r in recs), "failures": failures}
+        out[task] = {
+            "successes": len(sel) if sel is not None else sum(r.success for r in recs),
+            "attempts": len(recs),
+            "failed": sum(not r.success for r in recs),
+            "failures": failures,
+        }
     return out
 
 
@@ -219,10 +250,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     try:
         cfg = GenerateConfig(
-            suite=ns.suite, split=ns.split, episodes_per_task=ns.episodes_per_task, out=ns.out,
-            workers=ns.workers, level=ns.level, seed=ns.seed, tasks=ns.tasks, image_size=ns.image_size,
-            cameras=tuple(ns.cameras), depth=ns.depth, max_attempts_factor=ns.max_attempts_factor,
-            collector=ns.collector)
+            suite=ns.suite,
+            split=ns.split,
+            episodes_per_task=ns.episodes_per_task,
+            out=ns.out,
+            workers=ns.workers,
+            level=ns.level,
+            seed=ns.seed,
+            tasks=ns.tasks,
+            image_size=ns.image_size,
+            cameras=tuple(ns.cameras),
+            depth=ns.depth,
+            max_attempts_factor=ns.max_attempts_factor,
+            collector=ns.collector,
+        )
         summary = generate(cfg, progress=not ns.no_progress)
     except (ValueError, RuntimeError, writer.DiskFullError) as exc:
         print(f"csot-generate: error: {exc}", file=sys.stderr)
@@ -232,8 +273,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         for task, s in summary.items():
             reasons = ", ".join(f"{k} x{v}" for k, v in sorted(s["failures"].items()))
             print(f"{task:32s} {s['successes']:5d} {s['attempts']:8d} {s['failed']:6d}  {reasons}")
-        print(f"wrote {cfg.out}: {sum(s['successes'] for s in summary.values())} demos; "
-              f"{sum(s['failed'] for s in summary.values())} failed attempts")
+        print(
+            f"wrote {cfg.out}: {sum(s['successes'] for s in summary.values())} demos; "
+            f"{sum(s['failed'] for s in summary.values())} failed attempts"
+        )
     else:
         print(f"{cfg.out} is already complete; nothing to do")
     return 0

@@ -42,8 +42,10 @@ def demo_byte_ranges(f: h5py.File) -> dict[str, list[int]]:
             start = obj.id.get_offset()
             spans = [] if start is None else [(start, start + obj.id.get_storage_size())]
         else:
-            spans = [(c.byte_offset, c.byte_offset + c.size)
-                     for c in (obj.id.get_chunk_info(i) for i in range(obj.id.get_num_chunks()))]
+            spans = [
+                (c.byte_offset, c.byte_offset + c.size)
+                for c in (obj.id.get_chunk_info(i) for i in range(obj.id.get_num_chunks()))
+            ]
         for lo, hi in spans:
             rng = ranges.setdefault(group_key, [lo + base, hi + base])
             rng[0], rng[1] = min(rng[0], lo + base), max(rng[1], hi + base)

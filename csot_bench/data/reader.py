@@ -125,8 +125,9 @@ class DemoReader:
             self.obs_keys = obs_keys
         elif obs_keys != self.obs_keys:
             raise DemoFileError(path, key, f"observation keys {obs_keys} differ from the first demo's {self.obs_keys}")
-        self.demos.append(DemoRef(path, key, str(attrs[schema.ATTR_TASK]), str(attrs[schema.ATTR_INSTRUCTION]),
-                                  length, spec))
+        self.demos.append(
+            DemoRef(path, key, str(attrs[schema.ATTR_TASK]), str(attrs[schema.ATTR_INSTRUCTION]), length, spec)
+        )
         self._file_of.append(index)
         self._actions.append(actions)
         self._proprio.append(proprio)
@@ -172,12 +173,14 @@ class DemoReader:
     def window_index(self, obs_horizon: int = 1, action_horizon: int = 1) -> np.ndarray:
         """(N, 2) int64 array of (demo_idx, t) for every frame t of every demo (windows are padded)."""
         _check_horizons(obs_horizon, action_horizon)
-        parts = [np.stack([np.full(d.num_samples, i), np.arange(d.num_samples)], axis=1)
-                 for i, d in enumerate(self.demos)]
+        parts = [
+            np.stack([np.full(d.num_samples, i), np.arange(d.num_samples)], axis=1) for i, d in enumerate(self.demos)
+        ]
         return np.concatenate(parts).astype(np.int64) if parts else np.zeros((0, 2), np.int64)
 
-    def get_window(self, demo_idx: int, t: int, obs_horizon: int = 1, action_horizon: int = 1,
-                   keys: Sequence[str] | None = None) -> dict[str, Any]:
+    def get_window(
+        self, demo_idx: int, t: int, obs_horizon: int = 1, action_horizon: int = 1, keys: Sequence[str] | None = None
+    ) -> dict[str, Any]:
         """Observation history and action chunk around frame t of one demo.
 
         Args:
@@ -238,8 +241,7 @@ class DemoReader:
         for i, (ref, arrays) in enumerate(self.iter_demos(keys)):
             for t in range(ref.num_samples):
                 frame = {k: arrays[k][t] for k in (self.obs_keys if keys is None else keys)}
-                frame.update(actions=arrays["actions"][t], demo_idx=i, t=t, task=ref.task,
-                             instruction=ref.instruction)
+                frame.update(actions=arrays["actions"][t], demo_idx=i, t=t, task=ref.task, instruction=ref.instruction)
                 yield frame
 
     def verify(self) -> None:

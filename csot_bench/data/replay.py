@@ -86,8 +86,9 @@ def default_make_env(path: str) -> Any:
     return gymnasium.make(env_id, **{**kwargs, "obs_mode": "state"}, disable_env_checker=True)
 
 
-def replay_file(path: str, demos: Sequence[int] | None = None, atol: float = 1e-9,
-                make_env: Callable[[str], Any] = default_make_env) -> dict[str, Divergence]:
+def replay_file(
+    path: str, demos: Sequence[int] | None = None, atol: float = 1e-9, make_env: Callable[[str], Any] = default_make_env
+) -> dict[str, Divergence]:
     """Replay demos of one file.
 
     Args:
@@ -108,8 +109,9 @@ def replay_file(path: str, demos: Sequence[int] | None = None, atol: float = 1e-
                 data = reader.read_demo(i, keys=())
                 div = compare_states(data[schema.STATES], replay_states(env, ref.spec, data[schema.ACTIONS]), atol)
                 out[ref.key] = div
-                logger.info("%s %s: max divergence %.3g, first diverging step %s", path, ref.key, div.max_abs,
-                            div.first_step)
+                logger.info(
+                    "%s %s: max divergence %.3g, first diverging step %s", path, ref.key, div.max_abs, div.first_step
+                )
         finally:
             env.close()
     return out
@@ -132,8 +134,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     for key, div in results.items():
         print(f"{key:12s} {div.steps:6d} {div.max_abs:12.3g}  {'-' if div.ok else div.first_step}")
     bad = [k for k, d in results.items() if not d.ok]
-    print(f"{len(results) - len(bad)}/{len(results)} demos reproduced within atol={ns.atol:g}"
-          + (f"; diverged: {', '.join(bad)}" if bad else ""))
+    print(
+        f"{len(results) - len(bad)}/{len(results)} demos reproduced within atol={ns.atol:g}"
+        + (f"; diverged: {', '.join(bad)}" if bad else "")
+    )
     return 1 if bad else 0
 
 

@@ -102,8 +102,9 @@ def scan(parts_dir: str) -> dict[str, dict[int, Attempt]]:
     return found
 
 
-def plan_task(done: dict[int, Attempt], running: set[int], target: int, max_attempts: int
-              ) -> tuple[list[int], list[int] | None]:
+def plan_task(
+    done: dict[int, Attempt], running: set[int], target: int, max_attempts: int
+) -> tuple[list[int], list[int] | None]:
     """Which attempts of one task to launch next, and the selection once it is determined.
 
     Walks attempts 0, 1, 2, ... counting finished successes, and counting running or not-yet-run attempts as
@@ -174,7 +175,8 @@ def open_staging(parts_dir: str, args: dict[str, Any]) -> int:
         if diff:
             os.close(fd)
             raise ArgumentMismatchError(
-                f"refusing to resume {parts_dir}: arguments differ from the interrupted run's: " + "; ".join(diff)
+                f"refusing to resume {parts_dir}: arguments differ from the interrupted run's: "
+                + "; ".join(diff)
                 + f". Re-run with the same arguments, or delete {parts_dir} to start over."
             )
     else:

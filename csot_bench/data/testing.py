@@ -102,9 +102,13 @@ class FakeCollector:
                 obs[f"{cam}_extrinsics"] = np.tile(np.eye(4, dtype=np.float32), (length, 1, 1))
         obs["proprio"] = rng.normal(size=(length, PROPRIO_DIM)).astype(np.float32)
         actions = rng.uniform(-1, 1, (length, ACTION_DIM)).astype(np.float32)
-        spec = {"task": task, "seed": seed, "instruction": f"do {task}",
-                "scene": {"table": f"wood{seed % 3}", "light": float(seed % 5)},
-                "objects": [{"category": ["cube", "mug"][seed % 2], "colour": "red"}]}
+        spec = {
+            "task": task,
+            "seed": seed,
+            "instruction": f"do {task}",
+            "scene": {"table": f"wood{seed % 3}", "light": float(seed % 5)},
+            "objects": [{"category": ["cube", "mug"][seed % 2], "colour": "red"}],
+        }
         env = FakeEnv()
         env.reset(options={"episode": spec})
         states = np.empty((length, STATE_DIM))
@@ -114,10 +118,21 @@ class FakeCollector:
         success = self.fail_every <= 0 or seed % self.fail_every != 0
         dones = np.zeros(length, bool)
         dones[-1] = success
-        return Demo(success=success, obs=obs, actions=actions, states=states,
-                    rewards=dones.astype(np.float32), dones=dones,
-                    attrs={"instruction": spec["instruction"], "task": task, "episode_spec": json.dumps(spec),
-                           "seed": seed, "failure": None if success else "timeout"})
+        return Demo(
+            success=success,
+            obs=obs,
+            actions=actions,
+            states=states,
+            rewards=dones.astype(np.float32),
+            dones=dones,
+            attrs={
+                "instruction": spec["instruction"],
+                "task": task,
+                "episode_spec": json.dumps(spec),
+                "seed": seed,
+                "failure": None if success else "timeout",
+            },
+        )
 
     def close(self) -> None:
         """Nothing to release."""

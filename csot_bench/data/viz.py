@@ -87,8 +87,12 @@ def strip(obs: Mapping[str, np.ndarray], cameras: Sequence[str], frames: Sequenc
 
 def video_frame(obs: Mapping[str, np.ndarray], cameras: Sequence[str], t: int, title: str) -> np.ndarray:
     """One MP4 frame: per camera RGB and overlay side by side, a title and a legend; sides multiple of 16."""
-    views = [_stack([_upscale(obs[f"{c}_rgb"][t]), _upscale(overlay(obs[f"{c}_rgb"][t], obs[f"{c}_mask"][t]))],
-                    horizontal=True) for c in cameras]
+    views = [
+        _stack(
+            [_upscale(obs[f"{c}_rgb"][t]), _upscale(overlay(obs[f"{c}_rgb"][t], obs[f"{c}_mask"][t]))], horizontal=True
+        )
+        for c in cameras
+    ]
     body = _stack(views, horizontal=True)
     img = _stack([_caption(f"{title}  t={t}", body.width), body, legend(body.width)], horizontal=False)
     w, h = -(-img.width // 16) * 16, -(-img.height // 16) * 16

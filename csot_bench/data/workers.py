@@ -108,8 +108,13 @@ def run_attempt(task: str, attempt: int, seed: int) -> dict[str, Any]:
     return {"task": task, "attempt": attempt, "success": success, "frames": frames, "failure": failure}
 
 
-def run_attempts(cfg: GenerateConfig, tasks: Sequence[str], parts_dir: str,
-                 done: dict[str, dict[int, staging.Attempt]], progress: bool) -> dict[str, list[int] | None]:
+def run_attempts(
+    cfg: GenerateConfig,
+    tasks: Sequence[str],
+    parts_dir: str,
+    done: dict[str, dict[int, staging.Attempt]],
+    progress: bool,
+) -> dict[str, list[int] | None]:
     """Run attempts until each task's selection is determined (or its budget is spent).
 
     Args:
@@ -135,8 +140,12 @@ def run_attempts(cfg: GenerateConfig, tasks: Sequence[str], parts_dir: str,
         init_worker(*init_args, watch_parent=False)
         pool: cf.Executor = _InlineExecutor()
     else:
-        pool = cf.ProcessPoolExecutor(cfg.workers, mp_context=multiprocessing.get_context("spawn"),
-                                      initializer=init_worker, initargs=(*init_args, True))
+        pool = cf.ProcessPoolExecutor(
+            cfg.workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=init_worker,
+            initargs=(*init_args, True),
+        )
     kept = sum(min(n, sum(r.success for r in done[t].values())) for t in tasks)
     bar = tqdm(total=n * len(tasks), initial=kept, unit="demo", disable=not progress, dynamic_ncols=True)
     failed = sum(not r.success for t in tasks for r in done[t].values())

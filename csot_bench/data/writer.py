@@ -24,8 +24,15 @@ class DiskFullError(OSError):
     """Raised when the disk fills up while writing; no partial output is left under the final name."""
 
 
-def write_demo(group: h5py.Group, obs: Mapping[str, np.ndarray], actions: np.ndarray, states: np.ndarray,
-               rewards: np.ndarray, dones: np.ndarray, attrs: Mapping[str, Any]) -> None:
+def write_demo(
+    group: h5py.Group,
+    obs: Mapping[str, np.ndarray],
+    actions: np.ndarray,
+    states: np.ndarray,
+    rewards: np.ndarray,
+    dones: np.ndarray,
+    attrs: Mapping[str, Any],
+) -> None:
     """Write one demo's arrays and attributes into an (empty) HDF5 group.
 
     Args:
@@ -82,8 +89,9 @@ def temp_name(final: str) -> str:
 
 
 @contextlib.contextmanager
-def atomic_h5(final: str, userblock_size: int = 0,
-              after_close: Callable[[str], None] | None = None) -> Iterator[h5py.File]:
+def atomic_h5(
+    final: str, userblock_size: int = 0, after_close: Callable[[str], None] | None = None
+) -> Iterator[h5py.File]:
     """Open a new HDF5 file that appears as `final` only once the `with` block completes without error.
 
     Args:

@@ -1,0 +1,19 @@
+"""Shared fixtures of the dataset tests."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from datagen_helpers import make_config
+
+from csot_bench.data.generate import GenerateConfig, generate
+
+
+@pytest.fixture(scope="session")
+def small_dataset(tmp_path_factory) -> tuple[str, GenerateConfig]:
+    """One generated dataset shared by the read-only tests."""
+    out = os.path.join(tmp_path_factory.mktemp("ds"), "scene_train.hdf5")
+    cfg = make_config(out)
+    generate(cfg, progress=False)
+    return out, cfg
