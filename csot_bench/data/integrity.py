@@ -31,8 +31,7 @@ def userblock_size(num_demos: int) -> int:
 
 
 def demo_byte_ranges(f: h5py.File) -> dict[str, list[int]]:
-    """Demo key -> [first, last + 1] absolute byte offsets of its raw data chunks in an open, flushed file."""
-    base = f.userblock_size
+    """Demo key -> [first, last + 1] byte offsets (from the file start) of its data chunks in a flushed file."""
     ranges: dict[str, list[int]] = {}
 
     def visit(group_key: str, obj: object) -> None:
@@ -47,8 +46,8 @@ def demo_byte_ranges(f: h5py.File) -> dict[str, list[int]]:
                 for c in (obj.id.get_chunk_info(i) for i in range(obj.id.get_num_chunks()))
             ]
         for lo, hi in spans:
-            rng = ranges.setdefault(group_key, [lo + base, hi + base])
-            rng[0], rng[1] = min(rng[0], lo + base), max(rng[1], hi + base)
+            rng = ranges.setdefault(group_key, [lo, hi])
+            rng[0], rng[1] = min(rng[0], lo), max(rng[1], hi)
 
     for key in f[schema.DATA_GROUP]:
         f[schema.DATA_GROUP][key].visititems(lambda _n, obj, k=key: visit(k, obj))
