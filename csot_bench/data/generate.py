@@ -57,8 +57,8 @@ class GenerateConfig:
     """Path of the final HDF5 file; `OUT.parts/` is the staging folder while it runs."""
     workers: int = 1
     """Worker processes (0 runs in this process, for debugging)."""
-    level: int = 1
-    """Severity of the distribution shift (1, 2 or 3)."""
+    level: int = 2
+    """Severity of the distribution shift (1, 2 or 3; the env's default is 2)."""
     seed: int = 0
     """Base seed; attempt a of task t uses `staging.episode_seed(seed, t, a)`."""
     tasks: tuple[str, ...] | None = None
@@ -148,14 +148,15 @@ def generate(cfg: GenerateConfig, progress: bool = True) -> dict[str, dict]:
         progress: Show a tqdm progress bar with ETA.
 
     Returns:
-        Per-task summary `{task: {"successes", "attempts", "failed", "failures": {reason: count}}}`.
+        Per-task summary `{task: {"successes", "attempts", "failed", "failures": {reason: count}, "frames"}}`
+        (`frames`: steps simulated over all attempts, failed ones included).
 
     Raises:
         staging.ArgumentMismatchError: if an existing run or file at `cfg.out` has other content arguments.
         writer.DiskFullError: if the disk fills up (no corrupt `cfg.out` is left).
         GenerationError: if some task exhausted its attempt budget.
     """
-    tasks = list(cfg.tasks) if cfg.tasks is not None else workers.suite_tasks(cfg.env_id, cfg.env_kwargs)
+    tasks = list(cfg.tasks) if cfg.tasks is not None else workers.suite_tasks(cfg.suite, cfg.split, cfg.level)
     args = cfg.content_args(tasks)
     if os.path.exists(cfg.out):
         _check_existing(cfg.out, args)
@@ -220,6 +221,7 @@ def _summary(tasks: Sequence[str], done: dict, selected: dict) -> dict[str, dict
             "attempts": len(recs),
             "failed": sum(not r.success for r in recs),
             "failures": failures,
+            "frames": sum(r.frames for r in recs),
         }
     return out
 
@@ -232,7 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes-per-task", type=int, required=True, help="successful demos per task (N)")
     p.add_argument("--out", required=True, help="output HDF5 path")
     p.add_argument("--workers", type=int, default=1, help="worker processes (0: in this process)")
-    p.add_argument("--level", type=int, default=1, choices=[1, 2, 3])
+    p.add_argument("--level", type=int, default=2, choices=[1, 2, 3], help="shift severity (default 2)")
     p.add_argument("--seed", type=int, default=0, help="base seed")
     p.add_argument("--tasks", nargs="+", default=None, help="subset of the suite's tasks")
     p.add_argument("--image-size", type=int, default=128)

@@ -61,6 +61,8 @@ class Attempt:
     """The part file (`.h5` or `.fail.json`)."""
     failure: str | None = None
     """Failure reason reported by the collector (failed attempts only)."""
+    frames: int = 0
+    """Steps the attempt simulated."""
 
 
 def part_path(parts_dir: str, task: str, attempt: int, success: bool) -> str:
@@ -89,15 +91,16 @@ def scan(parts_dir: str) -> dict[str, dict[int, Attempt]]:
         if kind == "h5":
             try:
                 with h5py.File(full, "r") as f:
-                    int(f.attrs[schema.ATTR_NUM_SAMPLES])
+                    frames = int(f.attrs[schema.ATTR_NUM_SAMPLES])
             except (OSError, KeyError) as exc:
                 logger.warning("removing unreadable part %s (%s); its attempt will be re-run", full, exc)
                 os.remove(full)
                 continue
-            rec = Attempt(task, attempt, True, full)
+            rec = Attempt(task, attempt, True, full, frames=frames)
         else:
             with open(full, encoding="utf-8") as fh:
-                rec = Attempt(task, attempt, False, full, json.load(fh).get("failure"))
+                record = json.load(fh)
+            rec = Attempt(task, attempt, False, full, record.get("failure"), int(record.get("steps", 0)))
         found.setdefault(task, {})[attempt] = rec
     return found
 

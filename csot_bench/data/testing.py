@@ -136,3 +136,69 @@ class FakeCollector:
 
     def close(self) -> None:
         """Nothing to release."""
+
+
+class RandomActionCollector:
+    """Collector interface over the real env driven by seeded random actions (every episode "succeeds").
+
+    Exercises the whole pipeline on the simulator - rendering, writing, replay - without the scripted
+    experts; its demos are not demonstrations of anything.
+    """
+
+    steps = 20
+    """Actions per episode."""
+
+    def __init__(self, env_id: str, env_kwargs: dict) -> None:
+        self.env_id = env_id
+        self.env_kwargs = dict(env_kwargs)
+        self._envs: dict[str, object] = {}
+
+    def _env(self, task: str):
+        if task not in self._envs:
+            import gymnasium
+
+            import csot_bench  # noqa: F401  (registers the ids)
+
+            self._envs[task] = gymnasium.make(self.env_id, task=task, disable_env_checker=True, **self.env_kwargs)
+        return self._envs[task]
+
+    def collect(self, task: str, seed: int) -> Demo:
+        """Reset to the episode of `seed` and take `steps` random actions of a quarter of full scale."""
+        env = self._env(task)
+        obs, info = env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        frames: dict[str, list] = {k: [] for k, v in obs.items() if isinstance(v, np.ndarray)}
+        actions, states, rewards, dones = [], [], [], []
+        for _ in range(self.steps):
+            action = (0.25 * rng.uniform(-1, 1, ACTION_DIM)).astype(np.float32)
+            for key in frames:
+                frames[key].append(obs[key])
+            states.append(env.unwrapped.get_state())
+            obs, reward, terminated, truncated, _ = env.step(action)
+            actions.append(action)
+            rewards.append(reward)
+            dones.append(terminated)
+            if terminated or truncated:
+                break
+        spec = info["episode_spec"] if "episode_spec" in info else info["episode"]
+        return Demo(
+            success=True,
+            obs={k: np.stack(v) for k, v in frames.items()},
+            actions=np.stack(actions),
+            states=np.stack(states).astype(np.float64),
+            rewards=np.asarray(rewards, np.float32),
+            dones=np.asarray(dones, bool),
+            attrs={
+                "instruction": obs["instruction"],
+                "task": task,
+                "episode_spec": json.dumps(spec),
+                "seed": seed,
+                "failure": None,
+            },
+        )
+
+    def close(self) -> None:
+        """Close the envs."""
+        for env in self._envs.values():
+            env.close()
+        self._envs.clear()

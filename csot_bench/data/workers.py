@@ -37,20 +37,11 @@ def load_collector_class(spec: str) -> type:
     return getattr(importlib.import_module(module), name)
 
 
-def suite_tasks(env_id: str, env_kwargs: dict) -> list[str]:
-    """Task names of a suite, as its env reports them (`env.unwrapped.tasks`)."""
-    import gymnasium
+def suite_tasks(suite: str, split: str, level: int) -> list[str]:
+    """Task names of a suite's split at a level, as the episode sampler defines them."""
+    from csot_bench.episodes.sampler import suite_tasks as sampler_tasks
 
-    import csot_bench.envs  # noqa: F401  (registers the ids)
-
-    env = gymnasium.make(env_id, **{**env_kwargs, "obs_mode": "state"})
-    try:
-        tasks = getattr(env.unwrapped, "tasks", None)
-        if tasks is None:
-            raise RuntimeError(f"{env_id} does not expose its task list (env.unwrapped.tasks); pass --tasks")
-        return [t if isinstance(t, str) else getattr(t, "name", str(t)) for t in tasks]
-    finally:
-        env.close()
+    return list(sampler_tasks(suite, split, level))
 
 
 def init_worker(collector_spec: str, env_id: str, env_kwargs: dict, parts_dir: str, watch_parent: bool) -> None:
@@ -174,7 +165,9 @@ def run_attempts(
                 running[task].discard(attempt)
                 res = fut.result()  # re-raises DiskFullError and worker crashes
                 path = staging.part_path(parts_dir, task, attempt, res["success"])
-                done[task][attempt] = staging.Attempt(task, attempt, res["success"], path, res["failure"])
+                done[task][attempt] = staging.Attempt(
+                    task, attempt, res["success"], path, res["failure"], res["frames"]
+                )
                 frames += res["frames"]
                 if res["success"]:
                     if sum(r.success for r in done[task].values()) <= n:
