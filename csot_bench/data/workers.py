@@ -48,6 +48,9 @@ def init_worker(collector_spec: str, env_id: str, env_kwargs: dict, parts_dir: s
     """Build this process's collector (pool initializer); exit if the parent dies."""
     global _collector, _parts_dir
     os.environ.setdefault("MUJOCO_GL", "egl")
+    # One rasteriser thread per worker: K workers x llvmpipe's default of one thread per core oversubscribes
+    # the CPU (measured here: one process renders 48 frames/s with 1 thread, 35 with the default).
+    os.environ.setdefault("LP_NUM_THREADS", "1")
     if watch_parent:
         parent = os.getppid()
 

@@ -1,0 +1,108 @@
+"""Demo generation speed: frames per second with 1 and 2 workers, and a full dataset's time and size.
+
+    python benchmarks/gen_speed.py                          # scene suite, experts, 50 demos per task
+    python benchmarks/gen_speed.py --episodes-per-task 5    # a quick run
+    python benchmarks/gen_speed.py --collector csot_bench.data.testing:RandomActionCollector  # no experts
+
+Frames per second counts every simulated step (failed attempts included) over the wall-clock time of the
+whole `csot-generate` run, worker start-up included. Goal: 2 workers at least 1.7x as fast as 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+
+from csot_bench.data.generate import GenerateConfig, generate
+from csot_bench.data.workers import DEFAULT_COLLECTOR, load_collector_class
+
+
+def timed_run(cfg: GenerateConfig) -> dict:
+    """Generate `cfg` from scratch; return wall time, frames simulated, demos kept and file size."""
+    start = time.perf_counter()
+    summary = generate(cfg, progress=False)
+    wall = time.perf_counter() - start
+    frames = sum(s["frames"] for s in summary.values())
+    return {
+        "workers": cfg.workers,
+        "seconds": wall,
+        "frames": frames,
+        "fps": frames / wall,
+        "demos": sum(s["successes"] for s in summary.values()),
+        "attempts": sum(s["attempts"] for s in summary.values()),
+        "failed": sum(s["failed"] for s in summary.values()),
+        "mib": os.path.getsize(cfg.out) / 2**20,
+    }
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--suite", default="scene")
+    p.add_argument("--split", default="train")
+    p.add_argument("--episodes-per-task", type=int, default=50, help="demos per task of the full dataset")
+    p.add_argument("--speed-episodes-per-task", type=int, default=3, help="demos per task of the 1-vs-2 runs")
+    p.add_argument("--tasks", nargs="+", default=None)
+    p.add_argument("--image-size", type=int, default=128)
+    p.add_argument("--collector", default=DEFAULT_COLLECTOR)
+    p.add_argument("--skip-full", action="store_true", help="only the 1-vs-2-worker comparison")
+    p.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    ns = p.parse_args()
+    try:
+        load_collector_class(ns.collector)
+    except (ImportError, AttributeError) as exc:
+        print(
+            f"cannot load collector {ns.collector} ({exc}); pass --collector "
+            "csot_bench.data.testing:RandomActionCollector to time the pipeline without experts",
+            file=sys.stderr,
+        )
+        return 2
+    figures: dict = {
+        "suite": ns.suite,
+        "split": ns.split,
+        "image_size": ns.image_size,
+        "collector": ns.collector,
+        "cpus": os.cpu_count(),
+    }
+    with tempfile.TemporaryDirectory(prefix="gen_speed_") as tmp:
+
+        def config(name: str, n: int, workers: int) -> GenerateConfig:
+            return GenerateConfig(
+                suite=ns.suite,
+                split=ns.split,
+                episodes_per_task=n,
+                out=os.path.join(tmp, name),
+                workers=workers,
+                tasks=ns.tasks,
+                image_size=ns.image_size,
+                collector=ns.collector,
+            )
+
+        runs = [timed_run(config(f"w{k}.hdf5", ns.speed_episodes_per_task, k)) for k in (1, 2)]
+        for r in runs:
+            print(
+                f"{r['workers']} worker(s): {r['frames']} frames in {r['seconds']:.1f} s = {r['fps']:.1f} frames/s "
+                f"({r['demos']} demos, {r['failed']} failed attempts)"
+            )
+        ratio = runs[1]["fps"] / runs[0]["fps"]
+        print(f"speed-up with 2 workers: {ratio:.2f}x (goal >= 1.7x)")
+        figures.update(speed_runs=runs, speedup=ratio)
+        if not ns.skip_full:
+            full = timed_run(config("full.hdf5", ns.episodes_per_task, 2))
+            print(
+                f"{ns.episodes_per_task} demos per task of {ns.suite}/{ns.split} with 2 workers: {full['demos']} demos, "
+                f"{full['frames']} frames, {full['seconds'] / 60:.1f} min, {full['mib']:.1f} MiB "
+                f"({full['mib'] * 1024 / max(full['demos'], 1):.0f} KiB per demo), {full['fps']:.1f} frames/s"
+            )
+            figures["full"] = {**full, "episodes_per_task": ns.episodes_per_task}
+    if ns.json:
+        with open(ns.json, "w", encoding="utf-8") as fh:
+            json.dump(figures, fh, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
