@@ -6,6 +6,7 @@ import datetime
 import importlib.metadata
 import json
 import logging
+import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -66,6 +67,9 @@ def assemble(
     Raises:
         writer.DiskFullError: if the disk fills up (nothing is left at `out` or its temporary name).
     """
+    parts = sum(os.path.getsize(rec.path) for task in tasks for rec in selected[task])
+    folder = os.path.dirname(os.path.abspath(out))
+    writer.ensure_space(folder, parts + parts // 20, out)  # chunks are copied as they are, not recompressed
     index = 0
     total = 0
     block = integrity.userblock_size(sum(len(selected[t]) for t in tasks))

@@ -158,13 +158,19 @@ def generate(cfg: GenerateConfig, progress: bool = True) -> dict[str, dict]:
     """
     tasks = list(cfg.tasks) if cfg.tasks is not None else workers.suite_tasks(cfg.suite, cfg.split, cfg.level)
     args = cfg.content_args(tasks)
+    try:
+        workers.load_collector_class(cfg.collector)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"cannot import the collector {cfg.collector!r}: {exc}") from exc
+    parts_dir = cfg.out + ".parts"
     if os.path.exists(cfg.out):
         _check_existing(cfg.out, args)
         logger.info("%s is already complete with these arguments; nothing to do", cfg.out)
+        shutil.rmtree(parts_dir, ignore_errors=True)  # left if a run was killed after its final rename
         return {}
-    parts_dir = cfg.out + ".parts"
     lock_fd = staging.open_staging(parts_dir, args)
     try:
+        _remove_stale_temporaries(cfg.out)
         done = staging.scan(parts_dir)
         resumed = sum(len(v) for v in done.values())
         if resumed:
@@ -193,6 +199,15 @@ def generate(cfg: GenerateConfig, progress: bool = True) -> dict[str, dict]:
         os.close(lock_fd)
     shutil.rmtree(parts_dir, ignore_errors=True)
     return summary
+
+
+def _remove_stale_temporaries(out: str) -> None:
+    """Delete temporary final files (`.NAME.<pid>.tmp`) of a run killed while assembling (lock held)."""
+    folder, name = os.path.split(os.path.abspath(out))
+    for entry in os.listdir(folder):
+        if entry.startswith(f".{name}.") and entry.endswith(".tmp"):
+            logger.info("removing %s, left by an interrupted assembly", entry)
+            os.remove(os.path.join(folder, entry))
 
 
 def _check_existing(path: str, args: dict) -> None:
@@ -267,6 +282,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             collector=ns.collector,
         )
         summary = generate(cfg, progress=not ns.no_progress)
+    except KeyboardInterrupt:
+        print(f"csot-generate: interrupted; run the same command again to resume from {ns.out}.parts", file=sys.stderr)
+        return 130
     except (ValueError, RuntimeError, writer.DiskFullError) as exc:
         print(f"csot-generate: error: {exc}", file=sys.stderr)
         return 2 if isinstance(exc, (ValueError, writer.DiskFullError)) else 1

@@ -181,6 +181,7 @@ class RandomActionCollector:
             if terminated or truncated:
                 break
         spec = info["episode_spec"] if "episode_spec" in info else info["episode"]
+        spec = spec if isinstance(spec, str) else json.dumps(spec)
         return Demo(
             success=True,
             obs={k: np.stack(v) for k, v in frames.items()},
@@ -191,7 +192,7 @@ class RandomActionCollector:
             attrs={
                 "instruction": obs["instruction"],
                 "task": task,
-                "episode_spec": json.dumps(spec),
+                "episode_spec": spec,
                 "seed": seed,
                 "failure": None,
             },

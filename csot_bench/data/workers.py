@@ -44,6 +44,18 @@ def suite_tasks(suite: str, split: str, level: int) -> list[str]:
     return list(sampler_tasks(suite, split, level))
 
 
+def canonical_spec(spec: Any, task: str) -> str:
+    """The episode spec as a JSON object string, whether the collector gave a dict or a JSON string.
+
+    Raises:
+        ValueError: if it is neither a dict nor a JSON string of one.
+    """
+    value = json.loads(spec) if isinstance(spec, str) else spec
+    if not isinstance(value, dict):
+        raise ValueError(f"episode_spec of a {task} demo must be a dict or its JSON, got {type(spec).__name__}")
+    return json.dumps(value, sort_keys=True)
+
+
 def init_worker(collector_spec: str, env_id: str, env_kwargs: dict, parts_dir: str, watch_parent: bool) -> None:
     """Build this process's collector (pool initializer); exit if the parent dies."""
     global _collector, _parts_dir
@@ -92,6 +104,11 @@ def run_attempt(task: str, attempt: int, seed: int) -> dict[str, Any]:
     if success:
         attrs = {**demo.attrs, schema.ATTR_TASK: task, schema.ATTR_SEED: seed, schema.ATTR_ATTEMPT: attempt}
         attrs.pop("failure", None)
+        attrs[schema.ATTR_EPISODE_SPEC] = canonical_spec(attrs.get(schema.ATTR_EPISODE_SPEC), task)
+        raw = (
+            demo.actions.nbytes + demo.states.nbytes + sum(v.nbytes for v in demo.obs.values() if hasattr(v, "nbytes"))
+        )
+        writer.ensure_space(_parts_dir, raw, os.path.basename(path))  # upper bound: compression only shrinks
         with writer.atomic_h5(path) as f:
             writer.write_demo(f, demo.obs, demo.actions, demo.states, demo.rewards, demo.dones, attrs)
         frames = len(demo.actions)

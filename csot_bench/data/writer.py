@@ -11,6 +11,7 @@ import contextlib
 import errno
 import json
 import os
+import shutil
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
@@ -70,6 +71,27 @@ def write_demo(
         if value is not None:
             group.attrs[key] = value if not isinstance(value, (dict, list)) else json.dumps(value, sort_keys=True)
     group.attrs[schema.ATTR_NUM_SAMPLES] = length
+
+
+SPACE_MARGIN = 1 << 20
+"""Bytes kept free beyond every write's estimate (HDF5 metadata, the file system's own needs)."""
+
+
+def ensure_space(folder: str, nbytes: int, what: str) -> None:
+    """Raise DiskFullError before writing `nbytes` into `folder` if they would not fit.
+
+    HDF5 can abort the whole process (a double free in its error path) when a write hits ENOSPC, so the
+    space is checked first; the atomic writes remain the guarantee against a corrupt output if the disk
+    fills up anyway.
+    """
+    free = shutil.disk_usage(folder).free
+    if free < nbytes + SPACE_MARGIN:
+        raise DiskFullError(
+            errno.ENOSPC,
+            f"disk full: writing {what} needs about {(nbytes + SPACE_MARGIN) / 2**20:.1f} MiB in {folder}, "
+            f"{free / 2**20:.1f} MiB are free; nothing was written. Free some space and run the same "
+            "command again to resume",
+        )
 
 
 def fsync_dir(path: str) -> None:
@@ -150,7 +172,8 @@ def _is_disk_full(exc: BaseException) -> bool:
     seen: set[int] = set()
     while exc is not None and id(exc) not in seen:
         seen.add(id(exc))
-        if isinstance(exc, OSError) and (exc.errno == errno.ENOSPC or "No space left" in str(exc)):
+        # h5py reports HDF5's write failures as OSError or RuntimeError with errno only in the message.
+        if getattr(exc, "errno", None) == errno.ENOSPC or "No space left" in str(exc) or "errno = 28" in str(exc):
             return True
         exc = exc.__cause__ or exc.__context__
     return False

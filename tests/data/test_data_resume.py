@@ -240,3 +240,33 @@ def test_seeds_depend_on_task_name_not_position():
     seeds = {staging.episode_seed(b, t, a) for b in (0, 1) for t in TASKS for a in range(50)}
     assert len(seeds) == 2 * len(TASKS) * 50 and all(0 <= s < 2**31 for s in seeds)
     assert json.dumps(staging.episode_seed(0, "x", 0))  # a plain int
+
+
+def test_too_little_free_space_is_refused_before_writing(tmp_path, monkeypatch):
+    cfg = make_config(str(tmp_path / "low.hdf5"))
+    real = writer.shutil.disk_usage
+    monkeypatch.setattr(writer.shutil, "disk_usage", lambda p: real(p)._replace(free=1000))
+    with pytest.raises(writer.DiskFullError, match=r"disk full: writing pick_cube\.\d{6}\.h5 needs about"):
+        generate.generate(cfg, progress=False)
+    assert not [n for n in os.listdir(cfg.out + ".parts") if n.endswith(".h5") or n.endswith(".tmp")]
+    monkeypatch.undo()
+    generate.generate(cfg, progress=False)
+    assert os.path.exists(cfg.out)
+
+
+def test_leftovers_of_a_run_killed_while_assembling_are_cleaned(tmp_path):
+    cfg = make_config(str(tmp_path / "k.hdf5"))
+    stale = tmp_path / ".k.hdf5.12345.tmp"
+    stale.write_bytes(b"half an hdf5 file")
+    os.makedirs(cfg.out + ".parts")
+    (tmp_path / "k.hdf5.parts" / ".pick_cube.000000.h5.999.tmp").write_bytes(b"half a part")
+    generate.generate(cfg, progress=False)
+    assert sorted(os.listdir(tmp_path)) == ["k.hdf5"]
+    os.makedirs(cfg.out + ".parts")  # as if killed between the final rename and the clean-up
+    assert generate.generate(cfg, progress=False) == {}
+    assert sorted(os.listdir(tmp_path)) == ["k.hdf5"]
+
+
+def test_missing_collector_is_a_clear_error(tmp_path):
+    with pytest.raises(ValueError, match="cannot import the collector 'no_such_module:Collector'"):
+        generate.generate(make_config(str(tmp_path / "m.hdf5"), collector="no_such_module:Collector"))
