@@ -78,6 +78,7 @@ class DemoReader:
             stored.append(self._load_file(i, path))
         self.stats = stored[0] if len(self.paths) == 1 and stored[0] else self._combined_stats()
         self._handles: dict[int, h5py.File] = {}
+        self._datasets: dict[tuple[int, str], h5py.Dataset] = {}
         self._pid = os.getpid()
 
     # ----------------------------------------------------------------------------------------- opening
@@ -139,9 +140,18 @@ class DemoReader:
 
     # ----------------------------------------------------------------------------------------- handles
 
+    def _obs_dataset(self, demo_idx: int, key: str) -> h5py.Dataset:
+        """The (cached) dataset `obs/<key>` of a demo: a lookup by name costs ~60 us, a frame read ~400."""
+        if os.getpid() != self._pid:
+            self._group(demo_idx)  # resets the caches
+        cached = self._datasets.get((demo_idx, key))
+        if cached is None:
+            cached = self._datasets[(demo_idx, key)] = self._group(demo_idx)[schema.OBS_GROUP][key]
+        return cached
+
     def _group(self, demo_idx: int) -> h5py.Group:
         if os.getpid() != self._pid:  # forked: never share HDF5 handles with the parent
-            self._handles, self._pid = {}, os.getpid()
+            self._handles, self._datasets, self._pid = {}, {}, os.getpid()
         i = self._file_of[demo_idx]
         if i not in self._handles:
             self._handles[i] = h5py.File(self.paths[i], "r")
@@ -152,7 +162,7 @@ class DemoReader:
         if os.getpid() == self._pid:
             for f in self._handles.values():
                 f.close()
-        self._handles = {}
+        self._handles, self._datasets = {}, {}
 
     def __enter__(self) -> DemoReader:
         return self
@@ -162,7 +172,7 @@ class DemoReader:
 
     def __getstate__(self) -> dict:
         state = dict(self.__dict__)
-        state["_handles"] = {}
+        state["_handles"], state["_datasets"] = {}, {}
         return state
 
     def __len__(self) -> int:
@@ -205,12 +215,11 @@ class DemoReader:
         obs_rows = np.clip(np.arange(t - obs_horizon + 1, t + 1), 0, None) - first  # into the read slice
         out: dict[str, Any] = {}
         try:
-            obs = self._group(demo_idx)[schema.OBS_GROUP]
             for key in self.obs_keys if keys is None else keys:
                 if key == schema.PROPRIO:  # cached in memory
                     out[key] = self._proprio[demo_idx][first : t + 1][obs_rows]
                 else:
-                    out[key] = obs[key][first : t + 1][obs_rows]
+                    out[key] = self._obs_dataset(demo_idx, key)[first : t + 1][obs_rows]
         except (OSError, KeyError) as exc:
             raise DemoFileError(ref.path, ref.key, f"cannot read observations ({exc})") from exc
         rows = np.arange(t, t + action_horizon)
