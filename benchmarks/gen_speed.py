@@ -22,7 +22,8 @@ from csot_bench.data.workers import DEFAULT_COLLECTOR, load_collector_class
 
 
 def timed_run(cfg: GenerateConfig) -> dict:
-    """Generate `cfg` from scratch; return wall time, frames simulated, demos kept and file size."""
+    """Generate `cfg` from scratch; return wall time, frames simulated, demos kept, file size, load average."""
+    load_before = os.getloadavg()[0]
     start = time.perf_counter()
     summary = generate(cfg, progress=False)
     wall = time.perf_counter() - start
@@ -36,6 +37,8 @@ def timed_run(cfg: GenerateConfig) -> dict:
         "attempts": sum(s["attempts"] for s in summary.values()),
         "failed": sum(s["failed"] for s in summary.values()),
         "mib": os.path.getsize(cfg.out) / 2**20,
+        "load_before": load_before,
+        "load_after": os.getloadavg()[0],
     }
 
 
@@ -85,17 +88,23 @@ def main() -> int:
         for r in runs:
             print(
                 f"{r['workers']} worker(s): {r['frames']} frames in {r['seconds']:.1f} s = {r['fps']:.1f} frames/s "
-                f"({r['demos']} demos, {r['failed']} failed attempts)"
+                f"({r['demos']} demos, {r['failed']} failed attempts; load average {r['load_before']:.1f} -> "
+                f"{r['load_after']:.1f} on {os.cpu_count()} CPUs)",
+                flush=True,
             )
         ratio = runs[1]["fps"] / runs[0]["fps"]
-        print(f"speed-up with 2 workers: {ratio:.2f}x (goal >= 1.7x)")
+        print(f"speed-up with 2 workers: {ratio:.2f}x (goal >= 1.7x)", flush=True)
+        if max(r["load_after"] for r in runs) > (os.cpu_count() or 1) + 0.5:
+            print("note: other processes were loading the CPUs; the ratio understates the speed-up", flush=True)
         figures.update(speed_runs=runs, speedup=ratio)
         if not ns.skip_full:
             full = timed_run(config("full.hdf5", ns.episodes_per_task, 2))
             print(
                 f"{ns.episodes_per_task} demos per task of {ns.suite}/{ns.split} with 2 workers: {full['demos']} demos, "
                 f"{full['frames']} frames, {full['seconds'] / 60:.1f} min, {full['mib']:.1f} MiB "
-                f"({full['mib'] * 1024 / max(full['demos'], 1):.0f} KiB per demo), {full['fps']:.1f} frames/s"
+                f"({full['mib'] * 1024 / max(full['demos'], 1):.0f} KiB per demo), {full['fps']:.1f} frames/s, "
+                f"load average {full['load_before']:.1f} -> {full['load_after']:.1f}",
+                flush=True,
             )
             figures["full"] = {**full, "episodes_per_task": ns.episodes_per_task}
     if ns.json:
