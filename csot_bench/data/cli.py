@@ -24,7 +24,7 @@ from csot_bench.data import schema
 from csot_bench.data.reader import DemoFileError, DemoReader
 
 _SKIPPED_FIELDS = {"seed"}
-_MAX_VALUES = 12
+_MAX_VALUES = 30
 
 
 def spec_factors(spec: Any, prefix: str = "", depth: int = 0) -> Iterator[tuple[str, Any]]:
@@ -46,8 +46,10 @@ def _format_counts(values: list) -> str:
     if all(isinstance(v, float) for v in values):
         return f"{len(set(values))} distinct, range [{min(values):.4g}, {max(values):.4g}]"
     counts = collections.Counter(json.dumps(v) if not isinstance(v, str) else v for v in values)
-    text = ", ".join(f"{k} x{n}" for k, n in counts.most_common(_MAX_VALUES))
-    return text + (f", ... ({len(counts)} distinct)" if len(counts) > _MAX_VALUES else "")
+    if len(counts) > _MAX_VALUES or len(counts) == len(values) > 5:  # free text (instructions): examples
+        examples = "; ".join(k for k, _ in counts.most_common(3))
+        return f"{len(counts)} distinct, e.g. {examples}"
+    return ", ".join(f"{k} x{n}" for k, n in counts.most_common())
 
 
 def info(paths: Sequence[str], verify: bool = False) -> str:
