@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -21,12 +22,19 @@ from csot_bench.data.generate import GenerateConfig, generate
 from csot_bench.data.workers import DEFAULT_COLLECTOR, load_collector_class
 
 
+def _cpu_seconds() -> float:
+    own, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def timed_run(cfg: GenerateConfig) -> dict:
     """Generate `cfg` from scratch; return wall time, frames simulated, demos kept, file size, load average."""
     load_before = os.getloadavg()[0]
+    cpu_before = _cpu_seconds()
     start = time.perf_counter()
     summary = generate(cfg, progress=False)
     wall = time.perf_counter() - start
+    cpu = _cpu_seconds() - cpu_before  # this process and its (joined) workers
     frames = sum(s["frames"] for s in summary.values())
     return {
         "workers": cfg.workers,
@@ -37,6 +45,8 @@ def timed_run(cfg: GenerateConfig) -> dict:
         "attempts": sum(s["attempts"] for s in summary.values()),
         "failed": sum(s["failed"] for s in summary.values()),
         "mib": os.path.getsize(cfg.out) / 2**20,
+        "cpu_seconds": cpu,
+        "frames_per_cpu_second": frames / cpu,
         "load_before": load_before,
         "load_after": os.getloadavg()[0],
     }
@@ -88,14 +98,24 @@ def main() -> int:
         for r in runs:
             print(
                 f"{r['workers']} worker(s): {r['frames']} frames in {r['seconds']:.1f} s = {r['fps']:.1f} frames/s "
-                f"({r['demos']} demos, {r['failed']} failed attempts; load average {r['load_before']:.1f} -> "
+                f"({r['demos']} demos, {r['failed']} failed attempts; {r['cpu_seconds']:.1f} CPU-s = "
+                f"{r['frames_per_cpu_second']:.1f} frames per CPU-s; load average {r['load_before']:.1f} -> "
                 f"{r['load_after']:.1f} on {os.cpu_count()} CPUs)",
                 flush=True,
             )
         ratio = runs[1]["fps"] / runs[0]["fps"]
         print(f"speed-up with 2 workers: {ratio:.2f}x (goal >= 1.7x)", flush=True)
+        efficiency = runs[1]["frames_per_cpu_second"] / runs[0]["frames_per_cpu_second"]
+        print(
+            f"CPU efficiency of 2 workers relative to 1: {efficiency:.2f} (an idle 2-core machine would give "
+            f"about {2 * efficiency:.2f}x)",
+            flush=True,
+        )
+        figures["cpu_efficiency"] = efficiency
         if max(r["load_after"] for r in runs) > (os.cpu_count() or 1) + 0.5:
-            print("note: other processes were loading the CPUs; the ratio understates the speed-up", flush=True)
+            print(
+                "note: other processes were loading the CPUs; the wall-clock ratio understates the speed-up", flush=True
+            )
         figures.update(speed_runs=runs, speedup=ratio)
         if not ns.skip_full:
             full = timed_run(config("full.hdf5", ns.episodes_per_task, 2))
