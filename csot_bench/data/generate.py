@@ -156,7 +156,15 @@ def generate(cfg: GenerateConfig, progress: bool = True) -> dict[str, dict]:
         writer.DiskFullError: if the disk fills up (no corrupt `cfg.out` is left).
         GenerationError: if some task exhausted its attempt budget.
     """
-    tasks = list(cfg.tasks) if cfg.tasks is not None else workers.suite_tasks(cfg.suite, cfg.split, cfg.level)
+    if cfg.tasks is None:
+        tasks = workers.suite_tasks(cfg.suite, cfg.split, cfg.level)
+    else:
+        tasks = list(cfg.tasks)
+        if cfg.collector == DEFAULT_COLLECTOR:
+            valid = workers.suite_tasks(cfg.suite, cfg.split, cfg.level)
+            unknown = [t for t in tasks if t not in valid]
+            if unknown:
+                raise ValueError(f"tasks {unknown} are not in {cfg.suite}/{cfg.split}/level {cfg.level}: {valid}")
     args = cfg.content_args(tasks)
     try:
         workers.load_collector_class(cfg.collector)

@@ -4,7 +4,8 @@ Workers never write into the final file. Each attempt leaves exactly one file in
 atomically (`writer.atomic_h5` / `writer.atomic_write_text`):
 
 - `<task>.<attempt:06d>.h5` for a successful attempt (the demo, same layout as a `data/demo_N` group), or
-- `<task>.<attempt:06d>.fail.json` for a failed one (its seed and failure reason), so it is counted, not retried.
+- `<task>.<attempt:06d>.fail.json` for a failed one (its seed and failure reason), so it is counted, not retried
+  (except attempts that raised an exception, which a resume runs again).
 
 `manifest.json` holds the arguments that determine the dataset's content; a resume with different ones is
 refused. `lock` is held (flock) by the running generator so two runs cannot share one folder.
@@ -33,6 +34,8 @@ from csot_bench.data import schema, writer
 logger = logging.getLogger(__name__)
 
 MANIFEST = "manifest.json"
+ERROR_PREFIX = "error: "
+"""Failure reasons of attempts that raised; unlike expert failures they are re-run on a resume."""
 LOCK = "lock"
 _TASK_RE = re.compile(r"^[A-Za-z0-9_\-]+$")
 _PART_RE = re.compile(r"^(?P<task>[A-Za-z0-9_\-]+)\.(?P<attempt>\d{6})\.(?P<kind>h5|fail\.json)$")
@@ -100,6 +103,10 @@ def scan(parts_dir: str) -> dict[str, dict[int, Attempt]]:
         else:
             with open(full, encoding="utf-8") as fh:
                 record = json.load(fh)
+            if str(record.get("failure", "")).startswith(ERROR_PREFIX):
+                logger.info("re-running %s: it raised %s", name, record["failure"])
+                os.remove(full)  # an exception, not an expert failure: retried (the code may be fixed)
+                continue
             rec = Attempt(task, attempt, False, full, record.get("failure"), int(record.get("steps", 0)))
         found.setdefault(task, {})[attempt] = rec
     return found

@@ -99,7 +99,7 @@ def run_attempt(task: str, attempt: int, seed: int) -> dict[str, Any]:
         success, failure = bool(demo.success), (None if demo.success else demo.attrs.get("failure"))
     except Exception as exc:  # an expert or env error is a failed attempt, recorded with its reason
         logger.warning("%s attempt %d (seed %d) raised %r", task, attempt, seed, exc)
-        demo, success, failure = None, False, f"error: {type(exc).__name__}: {exc}"
+        demo, success, failure = None, False, f"{staging.ERROR_PREFIX}{type(exc).__name__}: {exc}"
     path = staging.part_path(_parts_dir, task, attempt, success)
     if success:
         attrs = {**demo.attrs, schema.ATTR_TASK: task, schema.ATTR_SEED: seed, schema.ATTR_ATTEMPT: attempt}

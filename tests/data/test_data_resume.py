@@ -270,3 +270,37 @@ def test_leftovers_of_a_run_killed_while_assembling_are_cleaned(tmp_path):
 def test_missing_collector_is_a_clear_error(tmp_path):
     with pytest.raises(ValueError, match="cannot import the collector 'no_such_module:Collector'"):
         generate.generate(make_config(str(tmp_path / "m.hdf5"), collector="no_such_module:Collector"))
+
+
+class _RaisingCollector:
+    """Raises on every episode, like a collector with a bug."""
+
+    def __init__(self, env_id, env_kwargs):
+        pass
+
+    def collect(self, task, seed):
+        raise RuntimeError("bug in the expert")
+
+    def close(self):
+        pass
+
+
+def test_attempts_that_raised_are_recorded_then_retried_on_resume(tmp_path, monkeypatch):
+    cfg = make_config(str(tmp_path / "e.hdf5"), episodes_per_task=1, max_attempts_factor=2.0)
+    monkeypatch.setattr(generate.workers, "load_collector_class", lambda spec: _RaisingCollector)
+    with pytest.raises(generate.GenerationError, match=r"pick_cube \(0/1 successes in 2 attempts\)"):
+        generate.generate(cfg, progress=False)
+    with open(os.path.join(cfg.out + ".parts", "pick_cube.000000.fail.json")) as fh:
+        assert json.load(fh)["failure"] == "error: RuntimeError: bug in the expert"
+    monkeypatch.undo()  # the bug is fixed: the errored attempts run again
+    generate.generate(cfg, progress=False)
+    with h5py.File(cfg.out, "r") as f:
+        assert len(f["data"]) == len(TASKS)
+
+
+def test_unknown_task_of_the_real_suite_is_refused(tmp_path):
+    with pytest.raises(ValueError, match=r"tasks \['fly'\] are not in scene/train/level 2"):
+        generate.generate(
+            make_config(str(tmp_path / "u.hdf5"), tasks=("push", "fly"), collector=generate.DEFAULT_COLLECTOR),
+            progress=False,
+        )
