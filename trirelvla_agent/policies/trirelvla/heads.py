@@ -23,7 +23,7 @@ class Projector(nn.Module):
 
 
 class ActionChunkHead(nn.Module):
-    """H: LLM states (B, S, D_llm) and their mask (B, S) -> a chunk of actions (B, T, action_dim) in [-1, 1]."""
+    """H: LLM states (B, S, D_llm) and their mask (B, S) -> a chunk of normalised actions (B, T, action_dim)."""
 
     def __init__(self, d_llm: int, d: int, chunk_size: int, action_dim: int, heads: int = 4) -> None:
         super().__init__()
@@ -37,4 +37,4 @@ class ActionChunkHead(nn.Module):
         kv = self.inp(states)  # (B, S, d)
         q = self.queries.unsqueeze(0).expand(states.shape[0], -1, -1)  # (B, T, d)
         x, _ = self.attn(q, kv, kv, key_padding_mask=~mask.bool(), need_weights=False)
-        return torch.tanh(self.out(x + q))  # normalised actions, (B, T, action_dim)
+        return self.out(x + q)  # normalised actions (B, T, action_dim); linear, clipped to [-1, 1] at inference

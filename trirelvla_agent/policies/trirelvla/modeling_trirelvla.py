@@ -208,7 +208,7 @@ class TriRelVLAPolicy(nn.Module):
     def predict_action_chunk(self, batch: dict[str, Any], batched: bool = True) -> torch.Tensor:
         """Unnormalised actions (B, chunk_size, action_dim) in [-1, 1], one forward pass."""
         pred, _ = self._actions(self.prepare(batch, batched))
-        return self.normalizer.unnormalize_actions(pred)
+        return self.normalizer.unnormalize_actions(pred.clamp(-1.0, 1.0))
 
     def reset(self) -> None:
         """Start of an episode: drop queued actions."""
