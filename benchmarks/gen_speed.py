@@ -107,8 +107,8 @@ def main() -> int:
         print(f"speed-up with 2 workers: {ratio:.2f}x (goal >= 1.7x)", flush=True)
         efficiency = runs[1]["frames_per_cpu_second"] / runs[0]["frames_per_cpu_second"]
         print(
-            f"CPU efficiency of 2 workers relative to 1: {efficiency:.2f} (an idle 2-core machine would give "
-            f"about {2 * efficiency:.2f}x)",
+            f"frames per CPU-second, 2 workers / 1: {efficiency:.2f} (1.0 = no parallel overhead; with two idle "
+            f"cores the wall-clock speed-up would approach {min(2.0, 2 * efficiency):.2f}x)",
             flush=True,
         )
         figures["cpu_efficiency"] = efficiency
