@@ -64,3 +64,11 @@ def test_expert_demos_generate_and_replay(tmp_path):
     summary = generate(cfg, progress=False)
     assert all(s["successes"] == 2 for s in summary.values())
     assert all(d.ok for d in replay_file(out).values())
+
+
+def test_replay_cli_reports_each_demo(real_dataset, capsys):
+    from csot_bench.data.replay import main as replay_main
+
+    assert replay_main([real_dataset, "--demos", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "demo_1" in out and "1/1 demos reproduced within atol=1e-09" in out

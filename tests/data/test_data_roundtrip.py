@@ -147,3 +147,41 @@ def test_depth_option_stores_depth_and_camera_parameters(tmp_path):
         w = reader.get_window(0, 0, 2, 1)
         assert w["agentview_depth"].dtype == np.float32 and w["agentview_intrinsics"].shape == (2, 3, 3)
         assert w["agentview_extrinsics"].shape == (2, 4, 4)
+
+
+def test_cli_shows_progress_and_a_summary(tmp_path, capsys):
+    from datagen_helpers import FAKE
+
+    from csot_bench.data.generate import main as generate_main
+
+    out = str(tmp_path / "p.hdf5")
+    args = [
+        "--suite",
+        "scene",
+        "--split",
+        "train",
+        "--episodes-per-task",
+        "2",
+        "--out",
+        out,
+        "--workers",
+        "0",
+        "--tasks",
+        "pick_cube",
+        "push_mug",
+        "--image-size",
+        "16",
+        "--seed",
+        "7",
+        "--collector",
+        FAKE,
+    ]
+    assert generate_main(args) == 0
+    captured = capsys.readouterr()
+    assert "4/4" in captured.err and "failed=" in captured.err  # the tqdm bar (ETA in its [elapsed<left])
+    lines = captured.out.splitlines()
+    assert lines[0].split() == ["task", "kept", "attempts", "failed", "failure", "reasons"]
+    assert lines[1].split()[:2] == ["pick_cube", "2"] and lines[2].split()[:2] == ["push_mug", "2"]
+    assert lines[-1].startswith(f"wrote {out}: 4 demos;")
+    assert generate_main(args) == 0
+    assert "already complete" in capsys.readouterr().out
