@@ -209,7 +209,8 @@ def run_attempts(
 class _InlineExecutor(cf.Executor):
     """Runs submitted calls immediately in this process (`--workers 0`)."""
 
-    def submit(self, fn, /, *args, **kwargs):  # noqa: D102
+    def submit(self, fn, /, *args, **kwargs):
+        """Run `fn` now; its result or exception is in the returned future."""
         fut: cf.Future = cf.Future()
         try:
             fut.set_result(fn(*args, **kwargs))
