@@ -93,13 +93,13 @@ class DemoReader:
                 raise DemoFileError(path, None, f"no '{schema.DATA_GROUP}' group: not a CSOT-Bench demo file")
             try:
                 keys = sorted(f[schema.DATA_GROUP].keys(), key=schema.demo_sort_key)
-            except (ValueError, OSError, KeyError) as exc:
+            except (ValueError, OSError, RuntimeError, KeyError) as exc:
                 raise DemoFileError(path, None, f"unreadable demo index ({exc})") from exc
             for key in keys:
                 self._load_demo(index, path, key, f)
             try:
                 return stats.read_stats(f)
-            except (OSError, KeyError) as exc:
+            except (OSError, RuntimeError, KeyError) as exc:
                 raise DemoFileError(path, None, f"unreadable stats group ({exc})") from exc
 
     def _load_demo(self, index: int, path: str, key: str, f: h5py.File) -> None:
@@ -120,7 +120,7 @@ class DemoReader:
             actions = np.asarray(group[schema.ACTIONS][()], dtype=np.float32)
             proprio = np.asarray(obs[schema.PROPRIO][()], dtype=np.float32)
             spec = json.loads(attrs[schema.ATTR_EPISODE_SPEC])
-        except (OSError, KeyError, ValueError, TypeError) as exc:
+        except (OSError, RuntimeError, KeyError, ValueError, TypeError) as exc:
             raise DemoFileError(path, key, f"truncated, corrupt or malformed ({type(exc).__name__}: {exc})") from exc
         if not self.obs_keys:
             self.obs_keys = obs_keys
@@ -220,7 +220,7 @@ class DemoReader:
                     out[key] = self._proprio[demo_idx][first : t + 1][obs_rows]
                 else:
                     out[key] = self._obs_dataset(demo_idx, key)[first : t + 1][obs_rows]
-        except (OSError, KeyError) as exc:
+        except (OSError, RuntimeError, KeyError) as exc:
             raise DemoFileError(ref.path, ref.key, f"cannot read observations ({exc})") from exc
         rows = np.arange(t, t + action_horizon)
         out["actions"] = self._actions[demo_idx][np.minimum(rows, ref.num_samples - 1)]
@@ -236,7 +236,7 @@ class DemoReader:
             group = self._group(demo_idx)
             out = {k: group[schema.OBS_GROUP][k][()] for k in (self.obs_keys if keys is None else keys)}
             out.update({k: group[k][()] for k in schema.PER_STEP_KEYS})
-        except (OSError, KeyError) as exc:
+        except (OSError, RuntimeError, KeyError) as exc:
             raise DemoFileError(ref.path, ref.key, f"cannot read demo data ({exc})") from exc
         return out
 
