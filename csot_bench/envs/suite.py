@@ -33,8 +33,9 @@ one-hot (7). Cameras: `agentview` (third person, pose randomised on the Scene ax
 - Object: category (8 train, 4 held-out), size scale, colour, material, placement region of the target.
 - Task: skill x object and skill x relation combinations, and the relation "behind", held out at levels 1-3.
 `split="train"` draws the fine-tuning distribution (the same for every suite); `split="test"` shifts the suite's own
-axis (all three for Compound) at severity `level` 1-3. Every episode is an `EpisodeSpec` in `info["episode_spec"]`;
-`reset(options={"episode": spec})` rebuilds it bit for bit.
+axis (all three for Compound) at severity `level` 1-3. Every episode is an `EpisodeSpec`, whose JSON is
+`info["episode_spec"]` (a string, so infos share no mutable objects); `reset(options={"episode": spec})` with the
+spec, its dict or its JSON rebuilds the episode bit for bit. `info["factors"]` holds the flat factor values.
 
 ## Success conditions (checked every step; the episode terminates on success)
 - reach: the gripper touches the target, the hand is still (< 5 cm/s), the target still stands on the table.
@@ -148,10 +149,9 @@ class SuiteEnv(gym.Env):
         self.view = SimView(self.scene, self.data)
         s = self.scene
         self.controller = EEDeltaController(s.model, s.arm_qpos, s.arm_dof, s.grip_site, s.arm_act, s.finger_act, s.home_qpos)
-        self.controller.reset(self.data)
         self._t = 0
         self._task = TASKS[episode.task]
-        self._episode_dict, self._factors = episode.to_dict(), episode_factors(episode)
+        self._episode_json, self._factors = episode.to_json(), episode_factors(episode)
         self._upright = self._target_upright(episode)
         return self._observation(), self._info(False, False)
 
@@ -173,6 +173,7 @@ class SuiteEnv(gym.Env):
         before = self.get_state()
         self.controller.apply(self.data, action)
         mujoco.mj_step(self.scene.model, self.data, SUBSTEPS)
+        mujoco.mj_forward(self.scene.model, self.data)  # positions and contacts of the new state, not the last substep's
         self.view.invalidate()
         self._t += 1
         if self.view.unstable():
@@ -213,7 +214,7 @@ class SuiteEnv(gym.Env):
         episode = self.episode
         info = {"success": bool(success), "is_success": bool(success), "task": episode.task,
                 "relation": episode.relation, "instruction": episode.instruction, "step": self._t,
-                "episode_spec": self._episode_dict, "factors": self._factors}
+                "episode_spec": self._episode_json, "factors": dict(self._factors)}
         if unstable:
             info["physics_unstable"] = True
         return info
@@ -225,30 +226,30 @@ class SuiteEnv(gym.Env):
         return rgb
 
     # --- state, pickling, closing ---------------------------------------------------------------------------
-    def get_state(self) -> np.ndarray:
+    def get_state(self, spec: int = mujoco.mjtState.mjSTATE_FULLPHYSICS) -> np.ndarray:
         """The full physics state (time, qpos, qvel, act, ...) as float64, for demos and replay."""
         m, d = self.scene.model, self.data
-        size = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        state = np.empty(size)
-        mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        state = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, state, spec)
         return state
 
-    def set_state(self, state: np.ndarray) -> None:
+    def set_state(self, state: np.ndarray, spec: int = mujoco.mjtState.mjSTATE_FULLPHYSICS) -> None:
+        """Set a state of `get_state` (same episode) and recompute derived quantities."""
         m, d = self.scene.model, self.data
-        size = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        size = mujoco.mj_stateSize(m, spec)
         state = np.asarray(state, dtype=np.float64)
         if state.shape != (size,):
             raise ValueError(f"state must have shape ({size},) for this episode, got {state.shape}")
-        mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_setState(m, d, state, spec)
         mujoco.mj_forward(m, d)
         self.view.invalidate()
 
     def __getstate__(self):
         snapshot = None
         if self.episode is not None:
-            snapshot = {"episode": self.episode.to_dict(), "physics": self.get_state(), "ctrl": self.data.ctrl.copy(),
-                        "warmstart": self.data.qacc_warmstart.copy(), "t": self._t,
-                        "goal": (self.controller.goal_pos.copy(), self.controller.goal_quat.copy())}
+            snapshot = {"episode": self.episode.to_dict(), "t": self._t,
+                        "integration": self.get_state(mujoco.mjtState.mjSTATE_INTEGRATION),
+                        "warmstart": self.get_state(mujoco.mjtState.mjSTATE_WARMSTART)}
         rng = self._np_random.bit_generator.state if self._np_random is not None else None
         return {"kwargs": self._kwargs, "snapshot": snapshot, "rng": rng}
 
@@ -262,11 +263,10 @@ class SuiteEnv(gym.Env):
             rng = self._np_random
             self.reset(options={"episode": snap["episode"]})
             self._np_random = rng
-            self.set_state(snap["physics"])
-            self.data.ctrl[:] = snap["ctrl"]
-            self.data.qacc_warmstart[:] = snap["warmstart"]
+            self.set_state(snap["integration"], mujoco.mjtState.mjSTATE_INTEGRATION)
+            # mj_forward in set_state overwrote the solver's warm start: put the saved one back
+            mujoco.mj_setState(self.scene.model, self.data, snap["warmstart"], mujoco.mjtState.mjSTATE_WARMSTART)
             self._t = snap["t"]
-            self.controller.goal_pos, self.controller.goal_quat = snap["goal"]
 
     def close(self):
         if self._renderer is not None:

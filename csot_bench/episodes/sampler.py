@@ -58,7 +58,7 @@ def _train_allowed(task: str, category: str | None, relation: str | None) -> boo
 def _combination(rng, task, obj_split: str, task_shift: bool, level: int) -> tuple[str, str | None]:
     """Draw (target category, relation) for `task` under the split's Task-axis rule."""
     spec = TASKS[task]
-    categories = [c for c in pools.OBJECTS[obj_split] if not spec.needs_stackable or pools.OBJECT_CATEGORIES[c].stackable]
+    categories = [c for c in pools.OBJECTS[obj_split] if spec.accepts(pools.OBJECT_CATEGORIES[c])]
     if task_shift and level == 1:
         if obj_split == "test":  # every (skill, unseen object) pair is held out
             return categories[rng.integers(len(categories))], spec.relations[rng.integers(len(spec.relations))]
@@ -117,6 +117,8 @@ def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference:
         goal = np.asarray(txy) - side * rng.uniform(0.1, 0.15)
         rxy = goal - u * (rt + rr + 0.03)
         keep = [(txy, rt), (tuple(goal), rt), (tuple((goal + txy) / 2), rt)]
+        if not _in_box(goal, WORKSPACE):
+            return None
     else:
         angle, dist = rng.uniform(-np.pi, np.pi), rng.uniform(rt + rr + 0.06, rt + rr + 0.18)
         rxy = np.asarray(txy) + dist * np.array([np.cos(angle), np.sin(angle)])

@@ -102,7 +102,10 @@ class EpisodeSpec:
     def from_dict(cls, data: dict[str, Any]) -> EpisodeSpec:
         """Rebuild a spec from `to_dict` output (or its JSON); raises ValueError naming a missing or extra field."""
         if isinstance(data, str):
-            data = json.loads(data)
+            try:
+                data = json.loads(data)
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"episode spec is not valid JSON: {exc}") from exc
         if not isinstance(data, dict):
             raise ValueError(f"an episode spec is a dict, got {type(data).__name__}")
         if data.get("version", SPEC_VERSION) != SPEC_VERSION:

@@ -30,7 +30,9 @@ class Category:
     upright: bool = True
     """Whether the object has an upright pose that a placement must keep (false for balls)."""
     stackable: bool = False
-    """Whether its top is flat enough to stack on."""
+    """Whether its top and bottom are flat enough to stack it."""
+    pushable: bool = True
+    """Whether it slides without tipping when pushed low (false for tall, narrow objects)."""
 
 
 # fmt: off
@@ -39,16 +41,16 @@ OBJECT_CATEGORIES: dict[str, Category] = {c.name: c for c in (
     Category("block", "box", (0.022, 0.022, 0.022), stackable=True),
     Category("canister", "cylinder", (0.022, 0.03), stackable=True),
     Category("ball", "sphere", (0.025,), upright=False),
-    Category("bottle", "mesh:bottle", (0.6,)),
+    Category("bottle", "mesh:bottle", (0.6,), pushable=False),
     Category("can", "mesh:can", (0.8,), stackable=True),
-    Category("milk carton", "mesh:milk", (0.65,)),
+    Category("milk carton", "mesh:milk", (0.65,), pushable=False),
     Category("hexagonal prism", "prism6", (0.025, 0.022), stackable=True),
     Category("bread", "mesh:bread", (0.8,)),
     # test pool (4): held-out categories
     Category("lemon", "mesh:lemon", (1.0,), upright=False),
-    Category("cereal box", "mesh:cereal", (0.55,)),
+    Category("cereal box", "mesh:cereal", (0.55,), pushable=False),
     Category("triangular prism", "prism3", (0.03, 0.02), stackable=True),
-    Category("capsule", "capsule", (0.018, 0.018)),
+    Category("capsule", "capsule", (0.018, 0.018), upright=False),
 )}
 # fmt: on
 OBJECTS = {

@@ -43,6 +43,8 @@ class SceneModel:
         spec.option.timestep = TIMESTEP
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        # Several contacts per convex pair: with one, a can standing on a plate or a bottle on the table tips over.
+        spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_MULTICCD
         spec.visual.global_.offwidth = spec.visual.global_.offheight = max(image_size, 64)
         spec.visual.quality.shadowsize = 0
         spec.visual.map.znear = 0.01
@@ -132,11 +134,13 @@ class SceneModel:
         self.rest_height = np.zeros(len(episode.objects))
         self.top_height = np.zeros(len(episode.objects))
         self.footprint = np.zeros(len(episode.objects))
+        self.half_xy = np.zeros((len(episode.objects), 2))
         for i, geoms in enumerate(self.obj_geoms):
             points = np.concatenate([self._geom_points(g) for g in geoms])
             self.rest_height[i] = -points[:, 2].min()
             self.top_height[i] = points[:, 2].max()
             self.footprint[i] = np.linalg.norm(points[:, :2], axis=1).max()
+            self.half_xy[i] = np.abs(points[:, :2]).max(0)
         self.home_qpos = robot.HOME_QPOS.copy()
 
     def _geom_points(self, g: int) -> np.ndarray:

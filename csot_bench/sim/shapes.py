@@ -15,7 +15,10 @@ from csot_bench.sim.assets import asset_path, file_bytes
 from csot_bench.sim.robot import ROBOT_CONTYPE, WORLD_CONTYPE
 
 G = mujoco.mjtGeom
-OBJECT_FRICTION = (1.0, 0.01, 0.0005)
+OBJECT_FRICTION = (1.0, 0.01, 0.002)
+"""Sliding, torsional and rolling friction of objects."""
+ROLLING_SHAPES = ("sphere", "ellipsoid", "capsule", "mesh:lemon")
+"""Shapes that get rolling friction (condim 6), so a released ball stops; the rest use condim 4 (30% cheaper)."""
 RECEPTACLE_MASS = 0.6
 
 
@@ -42,8 +45,10 @@ def add_shape(spec: mujoco.MjSpec, body: mujoco.MjsBody, shape: str, size: tuple
     s = [float(v) * scale for v in size]
     if shape == "box":
         geoms = [_geom(body, material, type=G.mjGEOM_BOX, size=s)]
-    elif shape in ("cylinder", "capsule"):
-        geoms = [_geom(body, material, type=G.mjGEOM_CYLINDER if shape == "cylinder" else G.mjGEOM_CAPSULE, size=[s[0], s[1], 0])]
+    elif shape == "cylinder":
+        geoms = [_geom(body, material, type=G.mjGEOM_CYLINDER, size=[s[0], s[1], 0])]
+    elif shape == "capsule":  # lying on its side: standing on a hemisphere it would topple
+        geoms = [_geom(body, material, type=G.mjGEOM_CAPSULE, size=[s[0], s[1], 0], quat=[0.7071068, 0.7071068, 0, 0])]
     elif shape == "sphere":
         geoms = [_geom(body, material, type=G.mjGEOM_SPHERE, size=[s[0], 0, 0])]
     elif shape == "ellipsoid":
@@ -65,6 +70,7 @@ def add_shape(spec: mujoco.MjSpec, body: mujoco.MjsBody, shape: str, size: tuple
         return geoms
     for geom in geoms:
         geom.density = density
+        geom.condim = 6 if shape in ROLLING_SHAPES else 4
     return geoms
 
 
@@ -124,6 +130,8 @@ def footprint(shape: str, size: tuple[float, ...], scale: float) -> float:
         return float(np.hypot(s[0], s[1]))
     if shape == "ellipsoid":
         return max(s[0], s[1])
+    if shape == "capsule":
+        return s[0] + s[1]
     if shape.startswith("mesh:"):
         hx, hy, _ = _stl_half_extents(shape[len("mesh:"):])
         return float(np.hypot(hx, hy) * s[0])

@@ -35,6 +35,11 @@ class Task:
     max_steps: int = 200
     """Step limit of an episode at 20 Hz."""
     needs_stackable: bool = False
+    needs_pushable: bool = False
+
+    def accepts(self, category) -> bool:
+        """Whether a target of `category` (a `pools.Category`) suits this task."""
+        return (category.stackable or not self.needs_stackable) and (category.pushable or not self.needs_pushable)
 
     def instruction(self, template: int, target: str, reference: str | None, relation: str | None) -> str:
         return self.templates[template].format(target=target, reference=reference, relation=relation)

@@ -11,9 +11,8 @@ from csot_bench.tasks.base import REFERENCE, TARGET, Task, on_table, relation_ho
 
 def _inside_footprint(view: SimView, margin: float) -> bool:
     """Target centre within the reference's footprint (in the reference's yaw frame), shrunk by `margin`."""
-    m, scene = view.model, view.scene
-    geoms = scene.obj_geoms[REFERENCE]
-    half = np.max(np.abs(m.geom_pos[geoms, :2]) + m.geom_aabb[geoms, 3:5], axis=0)
+    scene = view.scene
+    half = scene.half_xy[REFERENCE]
     rot = view.data.xmat[scene.obj_bodies[REFERENCE]].reshape(3, 3)[:2, :2]
     local = rot.T @ (view.pos(TARGET)[:2] - view.pos(REFERENCE)[:2])
     return bool(np.all(np.abs(local) <= half - margin))

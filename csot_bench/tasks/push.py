@@ -15,6 +15,7 @@ class Push(Task):
     templates = ("push the {target} {relation} the {reference}", "slide the {target} {relation} the {reference}",
                  "push the {target} until it is {relation} the {reference}")
     max_steps = 160
+    needs_pushable = True
 
     def success(self, view: SimView, relation: str | None, upright: bool) -> bool:
         return (relation_holds(view, relation) and on_table(view, TARGET) and not view.grasped(TARGET)

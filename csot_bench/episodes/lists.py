@@ -1,0 +1,106 @@
+"""Fixed, versioned evaluation episode lists, so every agent is scored on the same episodes.
+
+The lists live as JSON in `csot_bench/episodes/lists/<version>/`, one file per (suite, split, level), with a
+`MANIFEST.json` of their SHA-256 checksums. They are drawn once with fixed seeds; a test regenerates them and
+fails if the sampler or the pools changed under a released version (then bump EPISODE_LIST_VERSION and the env
+ids' -vN). Regenerate with `python -m csot_bench.episodes.lists --write`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import hashlib
+import json
+import os
+
+import numpy as np
+
+from csot_bench.episodes.sampler import SUITES, sample_episode, suite_tasks
+from csot_bench.episodes.spec import EpisodeSpec
+from csot_bench.factors.pools import LEVELS
+
+EPISODE_LIST_VERSION = "v0"
+EPISODES_PER_TASK = 10
+LIST_SEED = 20261212
+LIST_DIR = os.path.join(os.path.dirname(__file__), "lists", EPISODE_LIST_VERSION)
+
+
+def list_name(suite: str, split: str, level: int) -> str:
+    return f"{suite}_train" if split == "train" else f"{suite}_test_L{level}"
+
+
+def all_lists() -> list[tuple[str, str, int]]:
+    """Every (suite, split, level) that has a list: train once per suite, test at each level."""
+    return [(s, "train", 0) for s in SUITES] + [(s, "test", lv) for s in SUITES for lv in LEVELS]
+
+
+def draw_list(suite: str, split: str, level: int, per_task: int = EPISODES_PER_TASK) -> list[EpisodeSpec]:
+    """Draw the list from its fixed seed: `per_task` episodes of every task the split has."""
+    episodes = []
+    draw_level = level if split == "test" else 1
+    for t, task in enumerate(suite_tasks(suite, split, draw_level)):
+        rng = np.random.default_rng([LIST_SEED, SUITES.index(suite), int(split == "test"), level, t])
+        for i in range(per_task):
+            episodes.append(sample_episode(rng, suite, split, draw_level, task, seed=i))
+    return episodes
+
+
+def checksum(episodes: list[EpisodeSpec]) -> str:
+    payload = json.dumps([e.to_dict() for e in episodes], sort_keys=True).encode()
+    return hashlib.sha256(payload).hexdigest()
+
+
+@functools.cache
+def _manifest() -> dict[str, str]:
+    path = os.path.join(LIST_DIR, "MANIFEST.json")
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"episode lists {EPISODE_LIST_VERSION} are missing: {path}")
+    with open(path) as f:
+        return json.load(f)
+
+
+def load_list(suite: str, split: str, level: int = 0) -> list[EpisodeSpec]:
+    """The released evaluation episodes of (suite, split, level); verifies the checksum."""
+    if split == "train":
+        level = 0
+    name = list_name(suite, split, level)
+    path = os.path.join(LIST_DIR, f"{name}.json")
+    if not os.path.exists(path):
+        valid = [list_name(*x) for x in all_lists()]
+        raise ValueError(f"no episode list {name!r}; valid: {valid}")
+    with open(path) as f:
+        episodes = [EpisodeSpec.from_dict(d) for d in json.load(f)]
+    expected = _manifest()[name]
+    actual = checksum(episodes)
+    if actual != expected:
+        raise ValueError(f"episode list {path} has checksum {actual}, the manifest says {expected}: the file was changed")
+    return episodes
+
+
+def list_checksum(suite: str, split: str, level: int = 0) -> str:
+    """The manifest checksum of a list (what results and leaderboard entries cite)."""
+    return _manifest()[list_name(suite, split, 0 if split == "train" else level)]
+
+
+def write_lists() -> dict[str, str]:
+    os.makedirs(LIST_DIR, exist_ok=True)
+    manifest = {}
+    for suite, split, level in all_lists():
+        episodes = draw_list(suite, split, level)
+        name = list_name(suite, split, level)
+        with open(os.path.join(LIST_DIR, f"{name}.json"), "w") as f:
+            json.dump([e.to_dict() for e in episodes], f, sort_keys=True, indent=0)
+        manifest[name] = checksum(episodes)
+    with open(os.path.join(LIST_DIR, "MANIFEST.json"), "w") as f:
+        json.dump(manifest, f, sort_keys=True, indent=1)
+    return manifest
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description="Write the evaluation episode lists of the current version.")
+    parser.add_argument("--write", action="store_true", help="(re)write the JSON files and the manifest")
+    args = parser.parse_args()
+    if args.write:
+        for name, digest in write_lists().items():
+            print(f"{name:22s} {digest}")

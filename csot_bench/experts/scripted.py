@@ -1,0 +1,230 @@
+"""Scripted experts, one per task, kept in a table keyed by task name (`EXPERTS`, like Meta-World's policy map).
+
+Each expert is a small phase machine over privileged state: approach above the target, descend, close, lift,
+carry, lower, release, retreat (pick-and-place family), or line up behind the target and push it along the line to
+its goal, re-aiming every step (push), or descend onto the target's top (reach). A per-episode `rng` perturbs
+heights, offsets and speed a little so demonstrations are diverse.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from csot_bench.experts.motion import CLOSED, OPEN, ee_yaw, grasp_yaw, servo, wrap
+from csot_bench.sim.state import SimView
+from csot_bench.tasks.base import REFERENCE, TARGET, relation_goal
+
+FINGER_CLEARANCE = 0.013
+"""Height (m) of the grip site above a support that keeps the fingertips (0.9 cm below the site) off it."""
+PALM_CLEARANCE = 0.027
+"""Depth (m) below an object's top the grip site may reach before the palm (3.1 cm above the site) touches it."""
+
+
+class Expert:
+    """Base class: `act(view, episode)` returns the next 7-D action."""
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self.phase, self.timer = 0, 0
+        self.speed = float(rng.uniform(0.75, 1.0))
+        self.jitter = rng.uniform(-0.004, 0.004, size=3)
+        self.lift_extra = float(rng.uniform(0.0, 0.03))
+
+    def next_phase(self) -> None:
+        self.phase += 1
+        self.timer = 0
+
+    def act(self, view: SimView, episode) -> np.ndarray:
+        self.timer += 1
+        return self._act(view, episode)
+
+    def _act(self, view: SimView, episode) -> np.ndarray:
+        raise NotImplementedError
+
+
+class PickPlaceExpert(Expert):
+    """Grasp the target, then (subclasses) carry it to `place_point` and release it; Lift only holds it up."""
+
+    place = True
+
+    def grasp_height(self, view: SimView) -> float:
+        bottom, top = view.bottom(TARGET), view.top(TARGET)
+        return max(bottom + FINGER_CLEARANCE, 0.5 * (bottom + top), top - PALM_CLEARANCE)
+
+    def place_point(self, view: SimView, episode) -> tuple[np.ndarray, float]:
+        """(x, y) to put the target down at and the height of the support surface there."""
+        raise NotImplementedError
+
+    def _act(self, view: SimView, episode) -> np.ndarray:
+        target = view.pos(TARGET)
+        if self.phase == 0:  # plan the grasp once
+            self.yaw = grasp_yaw(view, TARGET)
+            self.offset_z = view.pos(TARGET)[2] - self.grasp_height(view)
+            self.next_phase()
+        if self.phase == 1:  # above the target, open
+            goal = target + self.jitter * [1, 1, 0] + [0, 0, view.half_height[TARGET] + 0.06]
+            action, err = servo(view, goal, self.yaw, OPEN, self.speed)
+            if err < 0.012 or self.timer > 40:
+                self.next_phase()
+            return action
+        if self.phase == 2:  # descend to the grasp height
+            goal = np.array([target[0], target[1], target[2] - self.offset_z])
+            action, err = servo(view, goal, self.yaw, OPEN, 0.6 * self.speed)
+            if err < 0.006 or self.timer > 30:
+                self.next_phase()
+            return action
+        if self.phase == 3:  # close
+            goal = np.array([target[0], target[1], target[2] - self.offset_z])
+            action, _ = servo(view, goal, self.yaw, CLOSED, 0.3)
+            if self.timer > 6:
+                self.next_phase()
+            return action
+        if self.phase == 4:  # lift clear of everything
+            if self.timer == 1:
+                self.carry_z = self.carry_height(view, episode) + self.lift_extra
+            goal = view.ee_pos().copy()
+            goal[2] = self.carry_z
+            action, err = servo(view, goal, self.yaw, CLOSED, self.speed)
+            if err < 0.015 or self.timer > 30:
+                self.next_phase()
+            return action
+        if not self.place:
+            action, _ = servo(view, view.ee_pos() * [1, 1, 0] + [0, 0, self.carry_z], self.yaw, CLOSED, 0.3)
+            return action
+        if self.phase == 5:  # carry above the place point
+            xy, support = self.place_point(view, episode)
+            hand_offset = view.ee_pos()[:2] - target[:2]  # keep the grasp offset so the object lands on the point
+            goal = np.array([*(xy + hand_offset), self.carry_z])
+            action, err = servo(view, goal, self.yaw, CLOSED, self.speed)
+            if err < 0.01 or self.timer > 60:
+                self.release_z = support + (target[2] - view.bottom(TARGET)) + (view.ee_pos()[2] - target[2]) + 0.012
+                self.next_phase()
+            return action
+        if self.phase == 6:  # lower onto the support
+            xy, _ = self.place_point(view, episode)
+            hand_offset = view.ee_pos()[:2] - target[:2]
+            goal = np.array([*(xy + hand_offset), self.release_z])
+            action, err = servo(view, goal, self.yaw, CLOSED, 0.5 * self.speed)
+            if err < 0.006 or self.timer > 40:
+                self.next_phase()
+            return action
+        if self.phase == 7:  # open
+            action, _ = servo(view, view.ee_pos(), self.yaw, OPEN, 0.2)
+            if self.timer > 6:
+                self.next_phase()
+            return action
+        if self.timer == 1:  # retreat straight up
+            self.retreat = np.array([*view.ee_pos()[:2], max(self.carry_z, view.ee_pos()[2] + 0.06)])
+        action, _ = servo(view, self.retreat, self.yaw, OPEN, 0.6)
+        return action
+
+    def carry_height(self, view: SimView, episode) -> float:
+        """Grip-site height that carries the target clear of every object on the table."""
+        tops = [view.top(i) for i in range(len(episode.objects)) if i != TARGET]
+        obstacle = max(tops, default=0.0)
+        below_site = view.ee_pos()[2] - view.bottom(TARGET)
+        return max(0.12, obstacle + below_site + 0.03)
+
+
+class LiftExpert(PickPlaceExpert):
+    place = False
+
+    def carry_height(self, view: SimView, episode) -> float:
+        return view.ee_pos()[2] + 0.13
+
+
+class PlaceOnExpert(PickPlaceExpert):
+    def place_point(self, view: SimView, episode):
+        return view.pos(REFERENCE)[:2].copy(), view.top(REFERENCE)
+
+
+class PlaceInExpert(PickPlaceExpert):
+    def place_point(self, view: SimView, episode):
+        floor = view.pos(REFERENCE)[2] + 0.008  # the bin's and basket's floors are 8 mm thick
+        return view.pos(REFERENCE)[:2].copy(), floor
+
+
+class StackExpert(PickPlaceExpert):
+    def place_point(self, view: SimView, episode):
+        return view.pos(REFERENCE)[:2].copy(), view.top(REFERENCE)
+
+
+class PlaceBesideExpert(PickPlaceExpert):
+    def place_point(self, view: SimView, episode):
+        if not hasattr(self, "_goal"):
+            self._goal = relation_goal(view, episode.relation, gap=float(self.rng.uniform(0.02, 0.04)))
+        return self._goal, 0.0
+
+
+class ReachExpert(Expert):
+    """Descend with closed fingers onto the middle of the target's top and hold still."""
+
+    def _act(self, view: SimView, episode) -> np.ndarray:
+        target = view.pos(TARGET)
+        top = view.top(TARGET)
+        yaw = getattr(self, "yaw", None)
+        if yaw is None:
+            self.yaw = yaw = grasp_yaw(view, TARGET)
+        if self.phase == 0:
+            action, err = servo(view, [target[0], target[1], top + 0.06], yaw, CLOSED, self.speed)
+            if err < 0.01 or self.timer > 40:
+                self.next_phase()
+            return action
+        if view.touching_gripper(TARGET):
+            action, _ = servo(view, view.ee_pos(), yaw, CLOSED, 0.1)
+            return action
+        action, _ = servo(view, [target[0], target[1], top + 0.004], yaw, CLOSED, 0.35)
+        return action
+
+
+class PushExpert(Expert):
+    """Line up behind the target on the far side from its goal, lower the closed fingers, push, re-aiming each step.
+
+    The fingers close across the push line, so the hand's narrow side faces the object.
+    """
+
+    def _act(self, view: SimView, episode) -> np.ndarray:
+        if not hasattr(self, "goal"):
+            self.goal = relation_goal(view, episode.relation, gap=float(self.rng.uniform(0.02, 0.04)))
+            self.push_z = FINGER_CLEARANCE + 0.004
+        obj = view.pos(TARGET)[:2]
+        to_goal = self.goal - obj
+        dist = float(np.linalg.norm(to_goal))
+        direction = to_goal / max(dist, 1e-6)
+        yaw = float(np.arctan2(direction[1], direction[0])) + np.pi / 2
+        yaw = min((yaw, yaw + np.pi), key=lambda c: abs(wrap(c - ee_yaw(view))))  # the hand is symmetric
+        if self.phase <= 1:
+            self.line = direction
+        behind = obj - self.line * (view.footprint[TARGET] + 0.045)
+        if self.phase == 0:  # above the start point
+            action, err = servo(view, [*behind, 0.1], yaw, CLOSED, self.speed)
+            if err < 0.012 or self.timer > 50:
+                self.next_phase()
+            return action
+        if self.phase == 1:  # lower behind the object
+            action, err = servo(view, [*behind, self.push_z], yaw, CLOSED, 0.6)
+            if err < 0.008 or self.timer > 30:
+                self.next_phase()
+            return action
+        if self.phase == 2:  # push along the line, aiming at the object's centre
+            if dist < 0.01 or self.timer > 100:
+                self.next_phase()
+            contact = obj - direction * (view.footprint[TARGET] - 0.01)
+            action, _ = servo(view, [*contact, self.push_z], yaw, CLOSED, 0.3)
+            return action
+        if self.timer == 1:  # back off and rise
+            self.retreat = np.array([*(view.ee_pos()[:2] - self.line * 0.03), 0.1])
+        action, _ = servo(view, self.retreat, yaw, CLOSED, 0.5)
+        return action
+
+
+EXPERTS: dict[str, type[Expert]] = {
+    "reach": ReachExpert,
+    "lift": LiftExpert,
+    "place-on": PlaceOnExpert,
+    "place-in": PlaceInExpert,
+    "place-beside": PlaceBesideExpert,
+    "push": PushExpert,
+    "stack": StackExpert,
+}
+"""Task name -> expert class."""
