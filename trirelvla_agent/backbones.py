@@ -30,16 +30,19 @@ logger = logging.getLogger(__name__)
 def _local_dir(path: str | os.PathLike, what: str) -> str:
     p = Path(path).expanduser()
     if not p.is_dir():
-        raise FileNotFoundError(f"{what}: local folder {str(p)!r} does not exist (models load from local "
-                                "folders only; nothing is downloaded)")
+        raise FileNotFoundError(
+            f"{what}: local folder {str(p)!r} does not exist (models load from local "
+            "folders only; nothing is downloaded)"
+        )
     return str(p)
 
 
 def build_siglip(kwargs: dict[str, Any], path: str | None = None, attn: str = "sdpa") -> SiglipVisionModel:
     """SigLIP vision tower without its pooling head; patch tokens are `last_hidden_state` (B, P, D)."""
     if path is not None:
-        model = SiglipVisionModel.from_pretrained(_local_dir(path, "SigLIP"), local_files_only=True,
-                                                  attn_implementation=attn)
+        model = SiglipVisionModel.from_pretrained(
+            _local_dir(path, "SigLIP"), local_files_only=True, attn_implementation=attn
+        )
         logger.info("SigLIP loaded from %s", path)
         return model
     cfg = SiglipVisionConfig(**kwargs, vision_use_head=False)
@@ -50,8 +53,7 @@ def build_siglip(kwargs: dict[str, Any], path: str | None = None, attn: str = "s
 def build_dinov2(kwargs: dict[str, Any], path: str | None = None, attn: str = "sdpa") -> Dinov2Model:
     """DINOv2 (the geometric encoder of VGGT); `last_hidden_state` is (B, 1 + P, D) with the CLS first."""
     if path is not None:
-        model = Dinov2Model.from_pretrained(_local_dir(path, "DINOv2"), local_files_only=True,
-                                            attn_implementation=attn)
+        model = Dinov2Model.from_pretrained(_local_dir(path, "DINOv2"), local_files_only=True, attn_implementation=attn)
         logger.info("DINOv2 loaded from %s", path)
         return model
     cfg = Dinov2Config(**kwargs)
@@ -62,8 +64,7 @@ def build_dinov2(kwargs: dict[str, Any], path: str | None = None, attn: str = "s
 def build_qwen3(kwargs: dict[str, Any], path: str | None = None, attn: str = "sdpa") -> Qwen3Model:
     """Qwen3 decoder (no LM head), run through `inputs_embeds`."""
     if path is not None:
-        model = Qwen3Model.from_pretrained(_local_dir(path, "Qwen3"), local_files_only=True,
-                                           attn_implementation=attn)
+        model = Qwen3Model.from_pretrained(_local_dir(path, "Qwen3"), local_files_only=True, attn_implementation=attn)
         logger.info("Qwen3 loaded from %s", path)
         return model
     cfg = Qwen3Config(**kwargs, pad_token_id=0)

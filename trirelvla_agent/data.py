@@ -26,16 +26,23 @@ class DemoWindowDataset(Dataset):
         max_windows: Keep only the first N windows (tests, overfitting checks).
     """
 
-    def __init__(self, paths: Sequence[str | os.PathLike], action_horizon: int, obs_horizon: int = 1,
-                 keys: Sequence[str] | None = None, max_windows: int | None = None) -> None:
+    def __init__(
+        self,
+        paths: Sequence[str | os.PathLike],
+        action_horizon: int,
+        obs_horizon: int = 1,
+        keys: Sequence[str] | None = None,
+        max_windows: int | None = None,
+    ) -> None:
         from csot_bench.data.reader import DemoReader
 
         self.reader = DemoReader(list(paths))
         if keys is not None:
             missing = sorted(set(keys) - set(self.reader.obs_keys))
             if missing:
-                raise KeyError(f"dataset {list(paths)} lacks observation keys {missing} "
-                               f"(has {list(self.reader.obs_keys)})")
+                raise KeyError(
+                    f"dataset {list(paths)} lacks observation keys {missing} (has {list(self.reader.obs_keys)})"
+                )
         self.keys = None if keys is None else list(keys)
         self.obs_horizon, self.action_horizon = obs_horizon, action_horizon
         self.index = self.reader.window_index(obs_horizon, action_horizon)
@@ -54,7 +61,9 @@ class DemoWindowDataset(Dataset):
         demo_idx, t = (int(x) for x in self.index[i])
         w = self.reader.get_window(demo_idx, t, self.obs_horizon, self.action_horizon, keys=self.keys)
         if self.obs_horizon == 1:
-            w = {k: (v[0] if isinstance(v, np.ndarray) and k not in ("actions", "action_is_pad") else v)
-                 for k, v in w.items()}
+            w = {
+                k: (v[0] if isinstance(v, np.ndarray) and k not in ("actions", "action_is_pad") else v)
+                for k, v in w.items()
+            }
         w["actions"] = np.asarray(w["actions"], dtype=np.float32)
         return w

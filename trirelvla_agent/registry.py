@@ -33,9 +33,11 @@ class AgentSpec:
         cfg_module = self.config_cls.__module__
         package, _, leaf = cfg_module.rpartition(".")
         if not leaf.startswith("configuration_") or not self.config_cls.__name__.endswith("Config"):
-            raise TypeError(f"{self.config_cls.__qualname__} in {cfg_module} breaks the naming convention "
-                            "configuration_<name>.py: XConfig -> modeling_<name>.py: XPolicy")
-        module = importlib.import_module(f"{package}.modeling_{leaf[len('configuration_'):]}")
+            raise TypeError(
+                f"{self.config_cls.__qualname__} in {cfg_module} breaks the naming convention "
+                "configuration_<name>.py: XConfig -> modeling_<name>.py: XPolicy"
+            )
+        module = importlib.import_module(f"{package}.modeling_{leaf[len('configuration_') :]}")
         policy_name = self.config_cls.__name__[: -len("Config")] + "Policy"
         try:
             return getattr(module, policy_name)

@@ -33,8 +33,10 @@ def make_frames(rng: np.random.Generator, T: int, size: int) -> dict[str, np.nda
     target = rng.uniform(0.2, 0.8, size=2)
     plate = rng.uniform(0.2, 0.8, size=2)
     hand = rng.uniform(0.2, 0.8, size=2)
-    obs: dict[str, list] = {k: [] for k in ["proprio"] + [f"{c}_{s}" for c in CAMS
-                                                          for s in ("rgb", "depth", "mask", "intrinsics", "extrinsics")]}
+    obs: dict[str, list] = {
+        k: []
+        for k in ["proprio"] + [f"{c}_{s}" for c in CAMS for s in ("rgb", "depth", "mask", "intrinsics", "extrinsics")]
+    }
     actions = []
     for _t in range(T):
         step = np.clip(target - hand, -0.05, 0.05)
@@ -42,8 +44,11 @@ def make_frames(rng: np.random.Generator, T: int, size: int) -> dict[str, np.nda
         for ci, cam in enumerate(CAMS):
             rgb = np.full((size, size, 3), 40 + 30 * ci, np.uint8)
             mask = np.zeros((size, size), np.uint8)
-            for centre, lab, col in ((plate, REFERENCE, (30, 30, 220)), (target, TARGET, (220, 30, 30)),
-                                     (hand, HAND, (160, 160, 160))):
+            for centre, lab, col in (
+                (plate, REFERENCE, (30, 30, 220)),
+                (target, TARGET, (220, 30, 30)),
+                (hand, HAND, (160, 160, 160)),
+            ):
                 c = (centre * size).astype(int)
                 r = size // 10
                 sl = (slice(max(c[1] - r, 0), c[1] + r), slice(max(c[0] - r, 0), c[0] + r))

@@ -13,7 +13,11 @@ def tiny_dirs(tmp_path_factory):
     torch.manual_seed(0)
     bb = TriRelVLAConfig.from_preset("tiny").backbones
     root = tmp_path_factory.mktemp("backbones")
-    models = {"siglip": build_siglip(bb["siglip"]), "dinov2": build_dinov2(bb["dinov2"]), "qwen3": build_qwen3(bb["qwen3"])}
+    models = {
+        "siglip": build_siglip(bb["siglip"]),
+        "dinov2": build_dinov2(bb["dinov2"]),
+        "qwen3": build_qwen3(bb["qwen3"]),
+    }
     for name, m in models.items():
         m.save_pretrained(root / name)
     return root, models
@@ -24,18 +28,21 @@ def test_tiny_backbones_load_back_from_local_folders(tiny_dirs):
     x = torch.rand(1, 3, 128, 128)
     for name, build in (("siglip", build_siglip), ("dinov2", build_dinov2)):
         loaded = build({}, path=str(root / name)).eval()
-        torch.testing.assert_close(loaded(pixel_values=x).last_hidden_state,
-                                   models[name].eval()(pixel_values=x).last_hidden_state)
+        torch.testing.assert_close(
+            loaded(pixel_values=x).last_hidden_state, models[name].eval()(pixel_values=x).last_hidden_state
+        )
     q = build_qwen3({}, path=str(root / "qwen3")).eval()
     e = torch.rand(1, 5, 64)
-    torch.testing.assert_close(q(inputs_embeds=e).last_hidden_state,
-                               models["qwen3"].eval()(inputs_embeds=e).last_hidden_state)
+    torch.testing.assert_close(
+        q(inputs_embeds=e).last_hidden_state, models["qwen3"].eval()(inputs_embeds=e).last_hidden_state
+    )
 
 
 def test_policy_built_from_local_backbones(tiny_dirs, tokenizer):
     root, models = tiny_dirs
-    cfg = TriRelVLAConfig.from_preset("tiny", siglip_path=str(root / "siglip"), dinov2_path=str(root / "dinov2"),
-                                      qwen3_path=str(root / "qwen3"))
+    cfg = TriRelVLAConfig.from_preset(
+        "tiny", siglip_path=str(root / "siglip"), dinov2_path=str(root / "dinov2"), qwen3_path=str(root / "qwen3")
+    )
     policy = TriRelVLAPolicy(cfg, tokenizer=tokenizer)
     torch.testing.assert_close(policy.llm.embed_tokens.weight, models["qwen3"].embed_tokens.weight)
 

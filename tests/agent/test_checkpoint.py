@@ -28,7 +28,10 @@ def test_round_trip_gives_identical_actions(make_policy, tokenizer, tmp_path, st
     files = {p.name for p in tmp_path.rglob("*") if p.is_file()}
     assert {"model.safetensors", "config.json", "normalization.json"} <= files
     assert all(f.endswith((".safetensors", ".json", ".md")) for f in files), files
-    assert json.loads((tmp_path / "normalization.json").read_text())["actions"]["q01"] == policy.normalizer.action_q01.tolist()
+    assert (
+        json.loads((tmp_path / "normalization.json").read_text())["actions"]["q01"]
+        == policy.normalizer.action_q01.tolist()
+    )
     loaded = TriRelVLAPolicy.from_pretrained(tmp_path, tokenizer=tokenizer)
     assert loaded.config == policy.config
     np.testing.assert_array_equal(_rollout(policy), _rollout(loaded))

@@ -54,8 +54,23 @@ def test_resume_continues_where_it_stopped(demo_file, tmp_path):
 
 def test_ablation_flag_and_overrides(demo_file, tmp_path):
     out = tmp_path / "abl"
-    main(["--data", demo_file, "--stage", "2", "--steps", "1", "--output-dir", str(out), "--ablation", "no_graph",
-          "--set", "bottleneck_tokens=2", *COMMON])
+    main(
+        [
+            "--data",
+            demo_file,
+            "--stage",
+            "2",
+            "--steps",
+            "1",
+            "--output-dir",
+            str(out),
+            "--ablation",
+            "no_graph",
+            "--set",
+            "bottleneck_tokens=2",
+            *COMMON,
+        ]
+    )
     cfg = json.loads((out / "stage2" / "final" / "config.json").read_text())
     assert cfg["use_graph"] is False and cfg["bottleneck_tokens"] == 2
     with pytest.raises(SystemExit, match="unknown ablation"):
@@ -66,8 +81,24 @@ def test_data_parallel_two_cpu_processes_on_gloo(demo_file, tmp_path):
     out = tmp_path / "ddp"
     env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1", "HF_HUB_OFFLINE": "1"}
     torchrun = Path(sys.executable).with_name("torchrun")
-    cmd = [str(torchrun), "--nproc_per_node", "2", "--master_port", "29533", "-m", "trirelvla_agent.train.cli",
-           "--data", demo_file, "--stage", "3", "--steps", "2", "--output-dir", str(out), *COMMON]
+    cmd = [
+        str(torchrun),
+        "--nproc_per_node",
+        "2",
+        "--master_port",
+        "29533",
+        "-m",
+        "trirelvla_agent.train.cli",
+        "--data",
+        demo_file,
+        "--stage",
+        "3",
+        "--steps",
+        "2",
+        "--output-dir",
+        str(out),
+        *COMMON,
+    ]
     proc = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True, timeout=240)
     assert proc.returncode == 0, proc.stderr[-3000:]
     state = json.loads((out / "stage3" / "final" / "trainer_state.json").read_text())

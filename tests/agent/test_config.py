@@ -22,8 +22,16 @@ def test_paper_preset_sizes_and_learning_rates():
 
 @pytest.mark.parametrize(
     "field, value",
-    [("preset", "huge"), ("architecture", "mlp"), ("components", ("object", "scene")), ("components", ()),
-     ("bottleneck_tokens", 0), ("graph_heads", 3), ("n_action_steps", 99), ("contact_radius", -1.0)],
+    [
+        ("preset", "huge"),
+        ("architecture", "mlp"),
+        ("components", ("object", "scene")),
+        ("components", ()),
+        ("bottleneck_tokens", 0),
+        ("graph_heads", 3),
+        ("n_action_steps", 99),
+        ("contact_radius", -1.0),
+    ],
 )
 def test_bad_values_raise_naming_them(field, value):
     with pytest.raises(ValueError, match=field):

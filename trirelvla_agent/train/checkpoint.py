@@ -18,8 +18,9 @@ from torch import nn
 OPTIM_FILE, STATE_FILE = "optimizer.safetensors", "trainer_state.json"
 
 
-def save_training_state(directory: Path, model: nn.Module, optimizer: torch.optim.Optimizer,
-                        info: dict[str, Any]) -> None:
+def save_training_state(
+    directory: Path, model: nn.Module, optimizer: torch.optim.Optimizer, info: dict[str, Any]
+) -> None:
     names = {id(p): n for n, p in model.named_parameters()}
     params = [p for g in optimizer.param_groups for p in g["params"]]
     order = [names[id(p)] for p in params]
@@ -29,8 +30,9 @@ def save_training_state(directory: Path, model: nn.Module, optimizer: torch.opti
             if torch.is_tensor(value):
                 tensors[f"{name}::{key}"] = value.detach().contiguous().cpu()
     save_file(tensors, str(directory / OPTIM_FILE))
-    groups = [{k: v for k, v in g.items() if k != "params"} | {"n_params": len(g["params"])}
-              for g in optimizer.param_groups]
+    groups = [
+        {k: v for k, v in g.items() if k != "params"} | {"n_params": len(g["params"])} for g in optimizer.param_groups
+    ]
     (directory / STATE_FILE).write_text(json.dumps({**info, "param_names": order, "param_groups": groups}, indent=2))
 
 
@@ -39,10 +41,14 @@ def load_training_state(directory: Path, model: nn.Module, optimizer: torch.opti
     info = json.loads((directory / STATE_FILE).read_text())
     tensors = load_file(str(directory / OPTIM_FILE))
     params = dict(model.named_parameters())
-    current = [n for n, p in model.named_parameters() if any(p is q for g in optimizer.param_groups for q in g["params"])]
+    current = [
+        n for n, p in model.named_parameters() if any(p is q for g in optimizer.param_groups for q in g["params"])
+    ]
     if sorted(current) != sorted(info["param_names"]):
-        raise ValueError(f"checkpoint {directory} was saved with other trainable parameters "
-                         f"({len(info['param_names'])} vs {len(current)} now): resume the same stage and config")
+        raise ValueError(
+            f"checkpoint {directory} was saved with other trainable parameters "
+            f"({len(info['param_names'])} vs {len(current)} now): resume the same stage and config"
+        )
     for name in info["param_names"]:
         p = params[name]
         state = {}

@@ -30,8 +30,9 @@ def _parse_value(text: str) -> Any:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="csot-train", description=__doc__.split("\n")[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="csot-train", description=__doc__.split("\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--list-agents", action="store_true", help="list registered agents and exit")
     p.add_argument("--agent", default="trirelvla", help="registered agent name (see --list-agents)")
     p.add_argument("--data", nargs="+", help="demo HDF5 files")
@@ -49,8 +50,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--save-every", type=int, default=500, help="steps between checkpoints")
     p.add_argument("--max-windows", type=int, default=None, help="use only the first N windows of the data")
     p.add_argument("--ablation", default=None, help="named ablation of the agent (e.g. no_graph, basic)")
-    p.add_argument("--set", nargs="*", default=[], metavar="FIELD=VALUE",
-                   help="config overrides, values as JSON (e.g. use_bottleneck=false d_model=128)")
+    p.add_argument(
+        "--set",
+        nargs="*",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="config overrides, values as JSON (e.g. use_bottleneck=false d_model=128)",
+    )
     return p
 
 
@@ -94,8 +100,9 @@ def main(argv: list[str] | None = None) -> int:
     policy = get_agent(args.agent).policy_cls(config)
     probe = DemoWindowDataset(args.data, action_horizon=1, max_windows=1)
     keys = policy.dataset_keys(probe.reader.obs_keys) if hasattr(policy, "dataset_keys") else None
-    dataset = DemoWindowDataset(args.data, action_horizon=getattr(config, "chunk_size", 1), keys=keys,
-                                max_windows=args.max_windows)
+    dataset = DemoWindowDataset(
+        args.data, action_horizon=getattr(config, "chunk_size", 1), keys=keys, max_windows=args.max_windows
+    )
     if hasattr(policy, "set_normalization"):
         policy.set_normalization(dataset.stats)
     if args.init_from:
@@ -113,10 +120,19 @@ def main(argv: list[str] | None = None) -> int:
         i = (stage or 1) - 1
         lr = args.lr if args.lr is not None else getattr(config, "stage_lr", (1e-4,) * 3)[i]
         bs = args.batch_size if args.batch_size is not None else getattr(config, "stage_batch_size", (32,) * 3)[i]
-        cfg = TrainConfig(output_dir=args.output_dir, steps=args.steps, batch_size=bs, lr=lr,
-                          weight_decay=getattr(config, "weight_decay", 0.01), seed=args.seed,
-                          num_workers=args.num_workers, log_every=args.log_every, save_every=args.save_every,
-                          resume=args.resume, stage=stage)
+        cfg = TrainConfig(
+            output_dir=args.output_dir,
+            steps=args.steps,
+            batch_size=bs,
+            lr=lr,
+            weight_decay=getattr(config, "weight_decay", 0.01),
+            seed=args.seed,
+            num_workers=args.num_workers,
+            log_every=args.log_every,
+            save_every=args.save_every,
+            resume=args.resume,
+            stage=stage,
+        )
         final = train_stage(policy, dataset, cfg)
     if rank == 0:
         logger.info("done: %s", final)

@@ -21,7 +21,12 @@ from torch import nn
 from torch.utils.data import DataLoader, Dataset, Sampler
 from tqdm.auto import tqdm
 
-from trirelvla_agent.train.checkpoint import latest_checkpoint, load_policy_weights, load_training_state, save_training_state
+from trirelvla_agent.train.checkpoint import (
+    latest_checkpoint,
+    load_policy_weights,
+    load_training_state,
+    save_training_state,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -124,8 +129,9 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
         logger.info("resumed stage %s from %s at step %d", cfg.stage, ckpt, step)
     model: nn.Module = policy
     if world > 1:
-        model = nn.parallel.DistributedDataParallel(policy, device_ids=[local_rank] if device.type == "cuda" else None,
-                                                    find_unused_parameters=True)
+        model = nn.parallel.DistributedDataParallel(
+            policy, device_ids=[local_rank] if device.type == "cuda" else None, find_unused_parameters=True
+        )
     per_rank = max(1, cfg.batch_size // world)
     if len(dataset) < per_rank * world:
         raise ValueError(f"dataset has {len(dataset)} windows, fewer than one batch of {per_rank * world}")
@@ -137,8 +143,7 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
     if rank == 0:
         stage_dir.mkdir(parents=True, exist_ok=True)
     while step < cfg.steps:
-        loader = DataLoader(dataset, batch_size=per_rank, sampler=sampler, num_workers=cfg.num_workers,
-                            drop_last=True)
+        loader = DataLoader(dataset, batch_size=per_rank, sampler=sampler, num_workers=cfg.num_workers, drop_last=True)
         for batch in loader:
             loss, logs = model(batch)
             opt.zero_grad(set_to_none=True)
@@ -166,8 +171,9 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
 STATE_NAME = "trainer_state.json"
 
 
-def _save(directory: Path, policy: nn.Module, opt: torch.optim.Optimizer, step: int, cfg: TrainConfig,
-          rank: int, world: int) -> None:
+def _save(
+    directory: Path, policy: nn.Module, opt: torch.optim.Optimizer, step: int, cfg: TrainConfig, rank: int, world: int
+) -> None:
     if rank == 0:
         policy = _unwrap(policy)
         policy.save_pretrained(directory)

@@ -21,23 +21,53 @@ COMPONENTS = ("object", "hand", "task")
 
 def _tiny_backbones() -> dict[str, dict[str, Any]]:
     return {
-        "siglip": dict(hidden_size=64, intermediate_size=128, num_hidden_layers=2, num_attention_heads=2,
-                       image_size=128, patch_size=16),
-        "dinov2": dict(hidden_size=64, mlp_ratio=2, num_hidden_layers=2, num_attention_heads=2,
-                       image_size=128, patch_size=16),
-        "qwen3": dict(vocab_size=30522, hidden_size=64, intermediate_size=128, num_hidden_layers=2,
-                      num_attention_heads=2, num_key_value_heads=1, head_dim=32, max_position_embeddings=512),
+        "siglip": dict(
+            hidden_size=64,
+            intermediate_size=128,
+            num_hidden_layers=2,
+            num_attention_heads=2,
+            image_size=128,
+            patch_size=16,
+        ),
+        "dinov2": dict(
+            hidden_size=64, mlp_ratio=2, num_hidden_layers=2, num_attention_heads=2, image_size=128, patch_size=16
+        ),
+        "qwen3": dict(
+            vocab_size=30522,
+            hidden_size=64,
+            intermediate_size=128,
+            num_hidden_layers=2,
+            num_attention_heads=2,
+            num_key_value_heads=1,
+            head_dim=32,
+            max_position_embeddings=512,
+        ),
     }
 
 
 def _small_backbones() -> dict[str, dict[str, Any]]:
     return {
-        "siglip": dict(hidden_size=192, intermediate_size=768, num_hidden_layers=6, num_attention_heads=3,
-                       image_size=128, patch_size=16),
-        "dinov2": dict(hidden_size=192, mlp_ratio=4, num_hidden_layers=6, num_attention_heads=3,
-                       image_size=128, patch_size=16),
-        "qwen3": dict(vocab_size=30522, hidden_size=256, intermediate_size=768, num_hidden_layers=4,
-                      num_attention_heads=4, num_key_value_heads=2, head_dim=64, max_position_embeddings=1024),
+        "siglip": dict(
+            hidden_size=192,
+            intermediate_size=768,
+            num_hidden_layers=6,
+            num_attention_heads=3,
+            image_size=128,
+            patch_size=16,
+        ),
+        "dinov2": dict(
+            hidden_size=192, mlp_ratio=4, num_hidden_layers=6, num_attention_heads=3, image_size=128, patch_size=16
+        ),
+        "qwen3": dict(
+            vocab_size=30522,
+            hidden_size=256,
+            intermediate_size=768,
+            num_hidden_layers=4,
+            num_attention_heads=4,
+            num_key_value_heads=2,
+            head_dim=64,
+            max_position_embeddings=1024,
+        ),
     }
 
 
@@ -45,13 +75,29 @@ def _paper_backbones() -> dict[str, dict[str, Any]]:
     # SigLIP-so400m-patch14-384, DINOv2-L/14 (the VGGT aggregator's encoder) at 378 px so both grids are 27x27,
     # Qwen3-4B. Sizes from the public model cards' config.json files.
     return {
-        "siglip": dict(hidden_size=1152, intermediate_size=4304, num_hidden_layers=27, num_attention_heads=16,
-                       image_size=384, patch_size=14),
-        "dinov2": dict(hidden_size=1024, mlp_ratio=4, num_hidden_layers=24, num_attention_heads=16,
-                       image_size=378, patch_size=14),
-        "qwen3": dict(vocab_size=151936, hidden_size=2560, intermediate_size=9728, num_hidden_layers=36,
-                      num_attention_heads=32, num_key_value_heads=8, head_dim=128, max_position_embeddings=40960,
-                      rms_norm_eps=1e-6, tie_word_embeddings=True),
+        "siglip": dict(
+            hidden_size=1152,
+            intermediate_size=4304,
+            num_hidden_layers=27,
+            num_attention_heads=16,
+            image_size=384,
+            patch_size=14,
+        ),
+        "dinov2": dict(
+            hidden_size=1024, mlp_ratio=4, num_hidden_layers=24, num_attention_heads=16, image_size=378, patch_size=14
+        ),
+        "qwen3": dict(
+            vocab_size=151936,
+            hidden_size=2560,
+            intermediate_size=9728,
+            num_hidden_layers=36,
+            num_attention_heads=32,
+            num_key_value_heads=8,
+            head_dim=128,
+            max_position_embeddings=40960,
+            rms_norm_eps=1e-6,
+            tie_word_embeddings=True,
+        ),
     }
 
 
@@ -150,8 +196,19 @@ class TriRelVLAConfig:
         bad = [c for c in self.components if c not in COMPONENTS]
         if bad or not self.components or len(set(self.components)) != len(self.components):
             raise ValueError(f"components={self.components!r}: a non-empty subset of {COMPONENTS}")
-        for name in ("image_size", "chunk_size", "n_action_steps", "max_text_len", "d_model", "n_object_queries",
-                     "graph_layers", "graph_heads", "bottleneck_tokens", "action_head_dim", "lora_rank"):
+        for name in (
+            "image_size",
+            "chunk_size",
+            "n_action_steps",
+            "max_text_len",
+            "d_model",
+            "n_object_queries",
+            "graph_layers",
+            "graph_heads",
+            "bottleneck_tokens",
+            "action_head_dim",
+            "lora_rank",
+        ):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name}={getattr(self, name)!r}: must be >= 1")
         if self.n_action_steps > self.chunk_size:
@@ -192,12 +249,29 @@ class TriRelVLAConfig:
         if preset == "tiny":
             base: dict[str, Any] = dict(backbones=_tiny_backbones())
         elif preset == "small":
-            base = dict(backbones=_small_backbones(), d_model=128, graph_heads=4, n_object_queries=6,
-                        bottleneck_tokens=8, action_head_dim=128, max_text_len=32)
+            base = dict(
+                backbones=_small_backbones(),
+                d_model=128,
+                graph_heads=4,
+                n_object_queries=6,
+                bottleneck_tokens=4,
+                action_head_dim=128,
+                max_text_len=32,
+            )
         elif preset == "paper":
-            base = dict(backbones=_paper_backbones(), d_model=1024, graph_layers=4, graph_heads=16,
-                        n_object_queries=8, bottleneck_tokens=16, action_head_dim=512, max_text_len=48,
-                        chunk_size=8, lora_rank=32, lora_alpha=64)
+            base = dict(
+                backbones=_paper_backbones(),
+                d_model=1024,
+                graph_layers=4,
+                graph_heads=16,
+                n_object_queries=16,
+                bottleneck_tokens=8,
+                action_head_dim=512,
+                max_text_len=48,
+                chunk_size=8,
+                lora_rank=32,
+                lora_alpha=64,
+            )
         else:
             raise ValueError(f"preset={preset!r}: expected one of {PRESETS}")
         base.update(overrides)

@@ -28,9 +28,15 @@ def quat_wxyz_to_matrix(q: torch.Tensor) -> torch.Tensor:
     q = q / q.norm(dim=-1, keepdim=True).clamp_min(1e-8)
     w, x, y, z = q.unbind(-1)
     rows = [
-        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+        1 - 2 * (y * y + z * z),
+        2 * (x * y - w * z),
+        2 * (x * z + w * y),
+        2 * (x * y + w * z),
+        1 - 2 * (x * x + z * z),
+        2 * (y * z - w * x),
+        2 * (x * z - w * y),
+        2 * (y * z + w * x),
+        1 - 2 * (x * x + y * y),
     ]
     return torch.stack(rows, dim=-1).reshape(*q.shape[:-1], 3, 3)
 
@@ -102,7 +108,9 @@ class RelationEdges(nn.Module):
         mask = torch.zeros(N, N, dtype=torch.bool, device=ref.device)
 
         def pair(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:  # (B, m, d), (B, n, d) -> (B, m, n, 2d)
-            return torch.cat([a[:, :, None].expand(-1, -1, b.shape[1], -1), b[:, None].expand(-1, a.shape[1], -1, -1)], -1)
+            return torch.cat(
+                [a[:, :, None].expand(-1, -1, b.shape[1], -1), b[:, None].expand(-1, a.shape[1], -1, -1)], -1
+            )
 
         def put(si: slice, sj: slice, e: torch.Tensor) -> None:  # undirected edge: both directions
             E[:, si, sj] = e

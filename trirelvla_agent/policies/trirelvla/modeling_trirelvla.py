@@ -38,7 +38,12 @@ from trirelvla_agent.policies.trirelvla.triadic import TriadicRepresentation
 
 logger = logging.getLogger(__name__)
 
-WEIGHTS_FILE, CONFIG_FILE, STATS_FILE, ADAPTER_DIR = "model.safetensors", "config.json", "normalization.json", "lora_adapter"
+WEIGHTS_FILE, CONFIG_FILE, STATS_FILE, ADAPTER_DIR = (
+    "model.safetensors",
+    "config.json",
+    "normalization.json",
+    "lora_adapter",
+)
 
 STAGE_TRAINABLE: dict[int, tuple[str, ...]] = {
     1: ("projector", "action_head"),
@@ -62,8 +67,9 @@ class TriRelVLAPolicy(nn.Module):
         d_llm = self.llm.config.hidden_size
         self.triadic = self.graph = self.bottleneck = None
         if config.architecture == "trirelvla":
-            self.triadic = TriadicRepresentation(config.d_model, config.n_object_queries, config.components,
-                                                 config.hand_proprio)
+            self.triadic = TriadicRepresentation(
+                config.d_model, config.n_object_queries, config.components, config.hand_proprio
+            )
             if config.use_graph:
                 self.graph = RelationalGraph(config)
             if config.use_bottleneck:
@@ -100,8 +106,13 @@ class TriRelVLAPolicy(nn.Module):
 
         if hasattr(self.llm, "peft_config"):
             return
-        cfg = LoraConfig(r=self.config.lora_rank, lora_alpha=self.config.lora_alpha,
-                         target_modules=list(self.config.lora_targets), lora_dropout=0.0, bias="none")
+        cfg = LoraConfig(
+            r=self.config.lora_rank,
+            lora_alpha=self.config.lora_alpha,
+            target_modules=list(self.config.lora_targets),
+            lora_dropout=0.0,
+            bias="none",
+        )
         self.llm = get_peft_model(self.llm, cfg)
         self.config.lora_applied = True
 
@@ -172,8 +183,9 @@ class TriRelVLAPolicy(nn.Module):
         B = x_l.shape[0]
         mask = torch.cat([b["attention_mask"], b["attention_mask"].new_ones(B, x_r.shape[1])], dim=1)  # (B, S)
         pos_ids = (mask.cumsum(-1) - 1).clamp_min(0)
-        states = self.llm(inputs_embeds=torch.cat([x_l, x_r], dim=1), attention_mask=mask,
-                          position_ids=pos_ids).last_hidden_state  # (B, S, D_llm)
+        states = self.llm(
+            inputs_embeds=torch.cat([x_l, x_r], dim=1), attention_mask=mask, position_ids=pos_ids
+        ).last_hidden_state  # (B, S, D_llm)
         return self.action_head(states, mask), enc
 
     def forward(self, batch: dict[str, Any]) -> tuple[torch.Tensor, dict[str, float]]:
@@ -184,8 +196,10 @@ class TriRelVLAPolicy(nn.Module):
         loss, logs = loss_act, {"loss_act": float(loss_act.detach())}
         if self.config.aux_losses and self.stage != 1 and "masks" in b and enc["maps"]:
             g = self.config.grid_size
-            for part, labels, lam in (("object", OBJECT_LABELS, self.config.lambda_obj),
-                                      ("hand", HAND_LABELS, self.config.lambda_hand)):
+            for part, labels, lam in (
+                ("object", OBJECT_LABELS, self.config.lambda_obj),
+                ("hand", HAND_LABELS, self.config.lambda_hand),
+            ):
                 maps = [m for k, m in enc["maps"].items() if k.startswith(f"A_{part}")]
                 if not maps:
                     continue
@@ -235,8 +249,9 @@ class TriRelVLAPolicy(nn.Module):
         return d
 
     @classmethod
-    def from_pretrained(cls, directory: str | Path, config: TriRelVLAConfig | None = None,
-                        tokenizer: Any = None) -> TriRelVLAPolicy:
+    def from_pretrained(
+        cls, directory: str | Path, config: TriRelVLAConfig | None = None, tokenizer: Any = None
+    ) -> TriRelVLAPolicy:
         """Load a checkpoint; `config`, if given, must equal the saved one (a ValueError lists the differences)."""
         d = Path(directory)
         try:
@@ -265,8 +280,10 @@ class TriRelVLAPolicy(nn.Module):
         unexpected = sorted(set(state) - set(own))
         shapes = sorted(k for k in set(own) & set(state) if own[k].shape != state[k].shape)
         if missing or unexpected or shapes:
-            raise ValueError(f"checkpoint {d} does not match its configuration: missing {missing[:5]}, "
-                             f"unexpected {unexpected[:5]}, shape mismatch {shapes[:5]}")
+            raise ValueError(
+                f"checkpoint {d} does not match its configuration: missing {missing[:5]}, "
+                f"unexpected {unexpected[:5]}, shape mismatch {shapes[:5]}"
+            )
         policy.load_state_dict(state, strict=True)
         logger.info("loaded TriRelVLA from %s", d)
         return policy

@@ -83,9 +83,11 @@ class TriRelVLAProcessor:
         """Raise ValueError naming missing keys or images of the wrong size."""
         missing = [k for k in self.required_keys() if k not in obs]
         if missing:
-            raise ValueError(f"observation lacks {missing} (TriRelVLA needs RGB, depth and camera intrinsics/"
-                             f"extrinsics of cameras {list(self.config.cameras)}, proprio and instruction; "
-                             "run the env with obs_mode='rgbd')")
+            raise ValueError(
+                f"observation lacks {missing} (TriRelVLA needs RGB, depth and camera intrinsics/"
+                f"extrinsics of cameras {list(self.config.cameras)}, proprio and instruction; "
+                "run the env with obs_mode='rgbd')"
+            )
         s = self.config.image_size
         lead = 1 if batched else 0
         bad = []
