@@ -89,18 +89,20 @@ class DemoReader:
         except (OSError, ValueError) as exc:
             raise DemoFileError(path, *integrity.explain_open_error(path, exc)) from exc
         with f:
-            if schema.DATA_GROUP not in f:
-                raise DemoFileError(path, None, f"no '{schema.DATA_GROUP}' group: not a CSOT-Bench demo file")
             try:
+                if schema.DATA_GROUP not in f:
+                    raise DemoFileError(path, None, f"no '{schema.DATA_GROUP}' group: not a CSOT-Bench demo file")
                 keys = sorted(f[schema.DATA_GROUP].keys(), key=schema.demo_sort_key)
-            except (ValueError, OSError, RuntimeError, KeyError) as exc:
-                raise DemoFileError(path, None, f"unreadable demo index ({exc})") from exc
+            except DemoFileError:
+                raise
+            except (ValueError, OSError, RuntimeError, KeyError, TypeError) as exc:
+                raise DemoFileError(path, None, f"unreadable demo index, the file is corrupt ({exc})") from exc
             for key in keys:
                 self._load_demo(index, path, key, f)
             try:
                 return stats.read_stats(f)
-            except (OSError, RuntimeError, KeyError) as exc:
-                raise DemoFileError(path, None, f"unreadable stats group ({exc})") from exc
+            except (OSError, RuntimeError, KeyError, ValueError, TypeError) as exc:
+                raise DemoFileError(path, None, f"unreadable stats group, the file is corrupt ({exc})") from exc
 
     def _load_demo(self, index: int, path: str, key: str, f: h5py.File) -> None:
         try:

@@ -122,3 +122,21 @@ def test_stats_of_several_files_are_those_of_their_union(small_dataset, tmp_path
             reader.stats["actions"]["q99"], np.percentile(x.astype(np.float64), 99, 0), rtol=1e-6
         )
         np.testing.assert_allclose(reader.stats["actions"]["mean"], x.astype(np.float64).mean(0), rtol=1e-5, atol=1e-7)
+
+
+def test_random_corruption_is_always_a_named_error_or_harmless(small_dataset, tmp_path):
+    path, _ = small_dataset
+    size = len(open(path, "rb").read())
+    rng = np.random.default_rng(1234)
+    outcomes = {"ok": 0, "file": 0, "demo": 0}
+    for i in range(30):
+        bad = _copy(path, tmp_path, f"fuzz{i}.hdf5")
+        _flip_bytes(bad, int(rng.integers(0, size - 32)), count=32)
+        try:
+            with DemoReader([bad]) as reader:
+                reader.verify()
+            outcomes["ok"] += 1  # the flip hit padding or free space
+        except DemoFileError as exc:
+            assert exc.path == bad and str(exc).startswith(bad)
+            outcomes["demo" if exc.demo else "file"] += 1
+    assert outcomes["demo"] >= 20  # almost every byte of the file belongs to a demo
