@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 
 import h5py
@@ -126,7 +127,7 @@ def test_stats_of_several_files_are_those_of_their_union(small_dataset, tmp_path
 
 def test_random_corruption_is_always_a_named_error_or_harmless(small_dataset, tmp_path):
     path, _ = small_dataset
-    size = len(open(path, "rb").read())
+    size = os.path.getsize(path)
     rng = np.random.default_rng(1234)
     outcomes = {"ok": 0, "file": 0, "demo": 0}
     for i in range(30):
