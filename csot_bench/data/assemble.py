@@ -13,7 +13,7 @@ from typing import Any
 import h5py
 
 from csot_bench.data import integrity, schema, stats, writer
-from csot_bench.data.staging import Attempt
+from csot_bench.data.staging import Attempt, code_fingerprint
 from csot_bench.labels import MASK_LABELS
 
 logger = logging.getLogger(__name__)
@@ -43,6 +43,7 @@ def file_attrs(
         schema.ATTR_CREATED: datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         schema.ATTR_GENERATION_ARGS: json.dumps(dict(generation_args), sort_keys=True),
         "generation_run": json.dumps(dict(run_info or {}), sort_keys=True),
+        "code_fingerprint": code_fingerprint(),
     }
 
 

@@ -2,7 +2,8 @@
 
 ```
 /                                   attrs: env_id, env_kwargs (JSON), package_version, mask_labels (JSON),
-                                           created (ISO 8601 UTC), generation_args (JSON), format_version
+                                           created (ISO 8601 UTC), generation_args (JSON), format_version,
+                                           generation_run (JSON), code_fingerprint
 /data                               attrs: total (frames), num_demos, env_args (robomimic-style JSON)
 /data/demo_N                        attrs: instruction, task, episode_spec (JSON), seed, attempt, num_samples
 /data/demo_N/obs/<camera>_rgb       (T, H, W, 3) uint8

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import fcntl
+import hashlib
 import json
 import logging
 import os
@@ -163,8 +164,25 @@ class ArgumentMismatchError(ValueError):
     """A resume was asked with arguments that differ from those of the existing run or file."""
 
 
+def code_fingerprint() -> str:
+    """SHA-256 (first 16 hex digits) of the `csot_bench` sources that shape a demo (all but `csot_bench.data`)."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    digest = hashlib.sha256()
+    for folder, dirs, files in sorted(os.walk(root)):
+        dirs[:] = sorted(d for d in dirs if d not in ("data", "__pycache__"))
+        for name in sorted(f for f in files if f.endswith(".py")):
+            full = os.path.join(folder, name)
+            digest.update(os.path.relpath(full, root).encode())
+            with open(full, "rb") as fh:
+                digest.update(fh.read())
+    return digest.hexdigest()[:16]
+
+
 def open_staging(parts_dir: str, args: dict[str, Any]) -> int:
     """Create or resume a staging folder; return the file descriptor of its held lock.
+
+    A resume under changed simulator or expert code (another `code_fingerprint`) is allowed with a warning:
+    its demos would mix two code versions.
 
     Raises:
         ArgumentMismatchError: if the folder's manifest holds different content arguments.
@@ -180,7 +198,8 @@ def open_staging(parts_dir: str, args: dict[str, Any]) -> int:
     manifest = os.path.join(parts_dir, MANIFEST)
     if os.path.exists(manifest):
         with open(manifest, encoding="utf-8") as fh:
-            stored = json.load(fh)["args"]
+            payload = json.load(fh)
+        stored = payload["args"]
         diff = manifest_diff(stored, args)
         if diff:
             os.close(fd)
@@ -189,7 +208,15 @@ def open_staging(parts_dir: str, args: dict[str, Any]) -> int:
                 + "; ".join(diff)
                 + f". Re-run with the same arguments, or delete {parts_dir} to start over."
             )
+        if payload.get("code") != code_fingerprint():
+            logger.warning(
+                "the csot_bench code changed since %s was started (fingerprint %s, now %s): the resumed dataset "
+                "mixes demos of both versions; delete the folder to start over",
+                parts_dir,
+                payload.get("code"),
+                code_fingerprint(),
+            )
     else:
-        payload = {"format_version": schema.FORMAT_VERSION, "args": args}
+        payload = {"format_version": schema.FORMAT_VERSION, "args": args, "code": code_fingerprint()}
         writer.atomic_write_text(manifest, json.dumps(payload, indent=2, sort_keys=True))
     return fd

@@ -18,7 +18,8 @@ from datagen_helpers import FAKE, TASKS, expected_demos, make_config
 from csot_bench.data import assemble, generate, staging, writer
 from csot_bench.data.generate import GenerateConfig
 
-_VOLATILE_ATTRS = {"created", "generation_run"}  # creation time; worker count and attempt log of the run
+# Creation time; worker count and attempt log of the run; the source hash (colleagues edit the env meanwhile).
+_VOLATILE_ATTRS = {"created", "generation_run", "code_fingerprint"}
 
 
 def assert_same_dataset(a: str, b: str) -> None:
@@ -304,3 +305,21 @@ def test_unknown_task_of_the_real_suite_is_refused(tmp_path):
             make_config(str(tmp_path / "u.hdf5"), tasks=("push", "fly"), collector=generate.DEFAULT_COLLECTOR),
             progress=False,
         )
+
+
+def test_resume_under_changed_code_warns(tmp_path, caplog):
+    cfg = make_config(str(tmp_path / "c.hdf5"), episodes_per_task=1)
+    parts = cfg.out + ".parts"
+    os.close(staging.open_staging(parts, cfg.content_args(TASKS)))
+    manifest = os.path.join(parts, staging.MANIFEST)
+    with open(manifest) as fh:
+        payload = json.load(fh)
+    assert payload["code"] == staging.code_fingerprint()
+    payload["code"] = "0123456789abcdef"
+    with open(manifest, "w") as fh:
+        json.dump(payload, fh)
+    with caplog.at_level("WARNING"):
+        generate.generate(cfg, progress=False)
+    assert "code changed since" in caplog.text and "0123456789abcdef" in caplog.text
+    with h5py.File(cfg.out, "r") as f:
+        assert f.attrs["code_fingerprint"] == staging.code_fingerprint()
