@@ -5,10 +5,11 @@
 - tiny preset, on this CPU with real weights: FLOPs of one forward at batch 1, the median (and mean) latency
   of `select_action` over 100 calls (an action queue: one forward per `n_action_steps` calls, so the median is
   a queue pop) and the median of `predict_action_chunk` (one full forward each call, the worst-case step),
-  and peak memory (parameters + peak live tensors).
-- paper preset (SigLIP-so400m, DINOv2-L, Qwen3-4B), built on the meta device: parameters, FLOPs and the peak
-  live-tensor memory of one forward at batch 1 (weights counted in bf16, activations at fp32 on meta, halved
-  for bf16). Both are shown with and without the bottleneck, and against the basic architecture (every
+  and peak memory: inference (parameters + peak live tensors of one forward) and one stage-3 training step
+  at batch 1 (parameters + AdamW moments of the trainable ones + peak live activations and gradients).
+- paper preset (SigLIP-so400m, DINOv2-L, Qwen3-4B), built on the meta device: parameters, FLOPs and the same
+  two memory figures at batch 1 (weights, activations and gradients counted in bf16 - fp32 on meta, halved -
+  AdamW moments in fp32). Both are shown with and without the bottleneck, and against the basic architecture (every
   visual token into the same LLM).
 FLOPs come from `torch.utils.flop_counter.FlopCounterMode` with eager attention (SDPA counts zero on CPU).
 """
@@ -90,6 +91,18 @@ def count(policy: TriRelVLAPolicy, batch: dict) -> tuple[float, int]:
     return fc.get_total_flops() / 1e9, mem.peak
 
 
+def train_peak(policy: TriRelVLAPolicy, batch: dict) -> tuple[int, int]:
+    """(peak live bytes of one stage-3 forward + backward, trainable parameters) at this batch."""
+    policy.set_stage(3)
+    set_attention(policy, "eager")
+    batch = {**batch, "actions": torch.zeros(1, policy.config.chunk_size, 7, device=batch["images"].device)}
+    with PeakLiveTensors() as mem:
+        pred, _ = policy._actions(batch)
+        (pred - batch["actions"]).abs().mean().backward()
+    set_attention(policy, "sdpa")
+    return mem.peak, sum(p.numel() for p in policy.parameters() if p.requires_grad)
+
+
 def observation(cfg: TriRelVLAConfig, rng: np.random.Generator) -> dict:
     s = cfg.image_size
     obs = {"proprio": rng.normal(size=15).astype(np.float32), "instruction": "put the red block on the plate"}
@@ -120,22 +133,18 @@ def tiny_rows(calls: int) -> list[dict]:
         cfg = TriRelVLAConfig.from_preset("tiny", **overrides)
         policy = TriRelVLAPolicy(cfg).eval()
         obs = observation(cfg, rng)
-        gflops, act_bytes = count(policy, policy.prepare(obs, batched=False))
+        batch = policy.prepare(obs, batched=False)
+        gflops, act_bytes = count(policy, batch)
         param_bytes = sum(p.numel() * p.element_size() for p in policy.parameters())
         sa_med, sa_mean = timed_ms(lambda: policy.select_action(obs), calls)  # noqa: B023
         fw_med, _ = timed_ms(lambda: policy.predict_action_chunk(obs, batched=False), calls)  # noqa: B023
-        rows.append(
-            {
-                "preset": "tiny",
-                "variant": name,
-                "params_M": sum(p.numel() for p in policy.parameters()) / 1e6,
-                "gflops": gflops,
-                "peak_mem_MB": (param_bytes + act_bytes) / 2**20,
-                "select_action_ms": sa_med,
-                "select_action_mean_ms": sa_mean,
-                "forward_ms": fw_med,
-            }
-        )
+        train_bytes, trainable = train_peak(TriRelVLAPolicy(cfg), batch)
+        rows.append({
+            "preset": "tiny", "variant": name, "params_M": sum(p.numel() for p in policy.parameters()) / 1e6,
+            "gflops": gflops, "infer_mem_MB": (param_bytes + act_bytes) / 2**20,
+            "train_mem_MB": (param_bytes + 8 * trainable + train_bytes) / 2**20,
+            "select_action_ms": sa_med, "select_action_mean_ms": sa_mean, "forward_ms": fw_med,
+        })  # fmt: skip
     return rows
 
 
@@ -145,20 +154,17 @@ def paper_rows() -> list[dict]:
         cfg = TriRelVLAConfig.from_preset("paper", **overrides)
         with torch.device("meta"):
             policy = TriRelVLAPolicy(cfg, tokenizer=object()).eval()
-        gflops, act_bytes = count(policy, model_batch(cfg, "meta"))
+            trained = TriRelVLAPolicy(cfg, tokenizer=object())
+        batch = model_batch(cfg, "meta")
+        gflops, act_bytes = count(policy, batch)
+        train_bytes, trainable = train_peak(trained, batch)
         n = sum(p.numel() for p in policy.parameters())
-        rows.append(
-            {
-                "preset": "paper (meta)",
-                "variant": name,
-                "params_M": n / 1e6,
-                "gflops": gflops,
-                "peak_mem_MB": (2 * n + act_bytes / 2) / 2**20,
-                "select_action_ms": None,
-                "select_action_mean_ms": None,
-                "forward_ms": None,
-            }
-        )
+        rows.append({
+            "preset": "paper (meta)", "variant": name, "params_M": n / 1e6, "gflops": gflops,
+            "infer_mem_MB": (2 * n + act_bytes / 2) / 2**20,
+            "train_mem_MB": (2 * n + 8 * trainable + train_bytes / 2) / 2**20,
+            "select_action_ms": None, "select_action_mean_ms": None, "forward_ms": None,
+        })  # fmt: skip
     return rows
 
 
@@ -169,26 +175,26 @@ def main() -> None:
     args = ap.parse_args()
     print(
         f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPU cores, "
-        f"torch {torch.__version__}, {torch.get_num_threads()} threads"
+        f"torch {torch.__version__}, {torch.get_num_threads()} threads, load average {os.getloadavg()[0]:.1f}"
     )
     rows = tiny_rows(args.calls) + paper_rows()
-    head = (
-        f"{'preset':13s} {'variant':14s} {'params (M)':>11s} {'GFLOPs':>10s} {'peak mem (MB)':>14s} "
-        f"{'select_action ms (median/mean)':>31s} {'forward ms':>11s}"
+    print(
+        f"{'preset':13s} {'variant':14s} {'params (M)':>11s} {'GFLOPs':>10s} {'infer mem (MB)':>15s} "
+        f"{'train mem (MB)':>15s} {'select_action ms (median/mean)':>31s} {'forward ms':>11s}"
     )
-    print(head)
     for r in rows:
         sa = "-" if r["select_action_ms"] is None else f"{r['select_action_ms']:.3f} / {r['select_action_mean_ms']:.2f}"
         fw = "-" if r["forward_ms"] is None else f"{r['forward_ms']:.2f}"
         print(
             f"{r['preset']:13s} {r['variant']:14s} {r['params_M']:11.2f} {r['gflops']:10.3f} "
-            f"{r['peak_mem_MB']:14.1f} {sa:>31s} {fw:>11s}"
+            f"{r['infer_mem_MB']:15.1f} {r['train_mem_MB']:15.1f} {sa:>31s} {fw:>11s}"
         )
     for preset in ("tiny", "paper (meta)"):
         by = {r["variant"]: r for r in rows if r["preset"] == preset}
         print(
             f"{preset}: TriRelVLA / basic forward FLOPs = {by['trirelvla']['gflops'] / by['basic']['gflops']:.3f}; "
-            f"bottleneck: {by['no_bottleneck']['gflops']:.2f} -> {by['trirelvla']['gflops']:.2f} GFLOPs"
+            f"bottleneck: {by['no_bottleneck']['gflops']:.2f} -> {by['trirelvla']['gflops']:.2f} GFLOPs, "
+            f"train mem {by['no_bottleneck']['train_mem_MB']:.0f} -> {by['trirelvla']['train_mem_MB']:.0f} MB"
         )
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2))

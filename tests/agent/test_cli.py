@@ -104,3 +104,17 @@ def test_data_parallel_two_cpu_processes_on_gloo(demo_file, tmp_path):
     state = json.loads((out / "stage3" / "final" / "trainer_state.json").read_text())
     assert state["world_size"] == 2 and state["step"] == 2
     TriRelVLAPolicy.from_pretrained(out / "stage3" / "final")
+
+
+@pytest.mark.slow
+def test_data_parallel_under_accelerate_launch(demo_file, tmp_path):
+    out = tmp_path / "acc"
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1", "HF_HUB_OFFLINE": "1"}
+    accelerate = Path(sys.executable).with_name("accelerate")
+    cmd = [str(accelerate), "launch", "--multi_gpu", "--num_processes", "2", "--num_machines", "1",
+           "--mixed_precision", "no", "--dynamo_backend", "no", "--main_process_port", "29534",
+           "-m", "trirelvla_agent.train.cli", "--data", demo_file, "--stage", "1", "--steps", "2",
+           "--output-dir", str(out), *COMMON]  # fmt: skip
+    proc = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert json.loads((out / "stage1" / "final" / "trainer_state.json").read_text())["world_size"] == 2
