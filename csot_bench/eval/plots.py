@@ -1,0 +1,65 @@
+"""Per-axis generalization plots in the spirit of the paper's Figs. 4-5 (matplotlib, Agg backend, PNG)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from csot_bench.episodes.sampler import SUITES  # noqa: E402
+from csot_bench.eval.summary import AXIS_TITLES  # noqa: E402
+
+
+def _err(rows) -> np.ndarray:
+    err = np.array([[r.success - r.ci_low for r in rows], [r.ci_high - r.success for r in rows]]) * 100
+    return np.clip(err, 0.0, None)  # rounding can make a zero-width side slightly negative
+
+
+def plot_axes(summary: dict[str, Any], path: str) -> str:
+    """Train vs test (levels pooled) success per axis, bars with Wilson 95% whiskers."""
+    t = summary["by_suite_split"]
+    suites = [s for s in SUITES if s in set(t["suite"])]
+    fig, ax = plt.subplots(figsize=(1.6 * max(len(suites), 2) + 1.5, 3.2))
+    x = np.arange(len(suites))
+    for j, (split, color) in enumerate([("train", "#4C72B0"), ("test", "#DD8452")]):
+        rows = [r for s in suites for r in t[(t["suite"] == s) & (t["split"] == split)].itertuples()]
+        xs = [x[suites.index(r.suite)] + (j - 0.5) * 0.38 for r in rows]
+        if rows:
+            ax.bar(xs, [100 * r.success for r in rows], 0.36, yerr=_err(rows), capsize=3, color=color,
+                   label="fine-tuned (train)" if split == "train" else "unseen (test)")
+    ax.set_xticks(x, [AXIS_TITLES[s] for s in suites])
+    ax.set_ylabel("success (%)")
+    ax.set_ylim(0, 105)
+    ax.set_title(f"{summary['agent']}: generalization per axis (95% Wilson CI)", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_levels(summary: dict[str, Any], path: str) -> str:
+    """Success against shift severity: level 0 = train list, 1-3 = test levels, one curve per axis."""
+    t = summary["by_list"]
+    fig, ax = plt.subplots(figsize=(4.6, 3.2))
+    for suite in [s for s in SUITES if s in set(t["suite"])]:
+        rows = sorted(t[t["suite"] == suite].itertuples(), key=lambda r: r.level)
+        lv = np.array([r.level for r in rows])
+        y = np.array([100 * r.success for r in rows])
+        lo, hi = np.array([100 * r.ci_low for r in rows]), np.array([100 * r.ci_high for r in rows])
+        ax.plot(lv, y, marker="o", label=AXIS_TITLES[suite])
+        ax.fill_between(lv, lo, hi, alpha=0.15)
+    ax.set_xticks([0, 1, 2, 3], ["train", "L1", "L2", "L3"])
+    ax.set_xlabel("shift severity")
+    ax.set_ylabel("success (%)")
+    ax.set_ylim(0, 105)
+    ax.set_title(f"{summary['agent']}: success per level", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -1,0 +1,130 @@
+"""`run_eval(cfg)`: play the selected episodes in `cfg.num_envs` processes, writing each result as it finishes.
+
+The parent process alone writes `results.jsonl` (workers return records), so a kill at any moment loses at most
+the episodes in flight; running the same command again skips every finished id. A resume whose result-relevant
+configuration differs from the saved `config.json` is refused with the differing fields named.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import logging
+import multiprocessing as mp
+import os
+from typing import Any
+
+from tqdm import tqdm
+
+from csot_bench.agents import make_agent
+from csot_bench.eval.config import EvalConfig, load_config, save_config
+from csot_bench.eval.results import CONFIG_FILE, RESULTS_FILE, ResultsWriter, read_results
+from csot_bench.eval.selection import EpisodeRef, select_episodes
+from csot_bench.eval.worker import EpisodeRunner, init_worker, run_in_worker
+
+log = logging.getLogger(__name__)
+
+WEIGHT_SUFFIXES = (".safetensors", ".pt", ".pth", ".bin", ".ckpt", ".npz", ".npy", ".h5", ".onnx")
+
+
+class ConfigMismatchError(ValueError):
+    """The output directory holds a run with a different configuration."""
+
+
+def checkpoint_hash(path: str | None) -> str | None:
+    """sha256 over the checkpoint's weight files (relative name and bytes, sorted); all files if none match."""
+    if path is None:
+        return None
+    if os.path.isfile(path):
+        files = [(os.path.basename(path), path)]
+    else:
+        files = sorted((os.path.relpath(os.path.join(d, f), path), os.path.join(d, f))
+                       for d, _, names in os.walk(path) for f in names)
+        weights = [x for x in files if x[0].endswith(WEIGHT_SUFFIXES)]
+        files = weights or files
+    h = hashlib.sha256()
+    for rel, full in files:
+        h.update(rel.encode() + b"\0")
+        with open(full, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
+    return h.hexdigest()
+
+
+def prepare_out(cfg: EvalConfig) -> None:
+    """Create the output directory, or check that its saved config matches `cfg` (a resume)."""
+    os.makedirs(cfg.out, exist_ok=True)
+    path = os.path.join(cfg.out, CONFIG_FILE)
+    if os.path.exists(path):
+        diffs = cfg.differences(load_config(path))
+        if diffs:
+            raise ConfigMismatchError(f"{cfg.out} holds a run with another configuration; use a new --out or the "
+                                      f"same arguments. Differences: " + "; ".join(diffs))
+    save_config(cfg, path)
+
+
+def video_path(cfg: EvalConfig, ref: EpisodeRef) -> str | None:
+    if not cfg.video or ref.index >= cfg.video_episodes:
+        return None
+    os.makedirs(os.path.join(cfg.out, "videos"), exist_ok=True)
+    return os.path.join(cfg.out, "videos", f"{ref.list_name}_{ref.index:04d}.mp4")
+
+
+def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
+    """Run (or resume) the evaluation; returns every record of the selection, in selection order.
+
+    `agent` (an instance) is for in-process runs (`num_envs == 1`) of agents that are not in the registry.
+    """
+    if cfg.checkpoint is not None and cfg.checkpoint_hash is None:
+        cfg.checkpoint_hash = checkpoint_hash(cfg.checkpoint)
+    if agent is None:  # fail here, clearly, before any worker starts (unknown name, missing checkpoint)
+        agent = make_agent(cfg.agent, cfg.checkpoint, **cfg.agent_kwargs)
+    elif cfg.num_envs > 1:
+        raise ValueError("an agent instance can only be evaluated in-process (num_envs=1)")
+    prepare_out(cfg)
+    refs = select_episodes(cfg.suite, cfg.split, cfg.episodes, cfg.shard)
+    results_path = os.path.join(cfg.out, RESULTS_FILE)
+    done = {r["id"]: r for r in read_results(results_path, repair=True)}
+    todo = [r for r in refs if r.id not in done]
+    log.info("%d episodes selected, %d already done, %d to run with %d process(es)", len(refs),
+             len(refs) - len(todo), len(todo), cfg.num_envs)
+    bar = tqdm(total=len(refs), initial=len(refs) - len(todo), desc=f"csot-eval {cfg.agent}", unit="ep",
+               disable=not cfg.progress, dynamic_ncols=True)
+    successes = sum(r["success"] for r in done.values())
+    with ResultsWriter(results_path) as writer:
+
+        def finish(rec: dict[str, Any]) -> None:
+            nonlocal successes
+            writer.write(rec)
+            done[rec["id"]] = rec
+            successes += bool(rec["success"])
+            bar.update(1)
+            bar.set_postfix(success=f"{successes / max(len(done), 1):.1%}", errors=sum(bool(r.get("error"))
+                                                                                     for r in done.values()))
+
+        if cfg.num_envs == 1 or len(todo) <= 1:
+            runner = EpisodeRunner(cfg, agent)
+            try:
+                for ref in todo:
+                    finish(runner.run(ref, video_path(cfg, ref)))
+            finally:
+                runner.close()
+        else:
+            _run_pool(cfg, todo, finish)
+    bar.close()
+    return [done[r.id] for r in refs]
+
+
+def _run_pool(cfg: EvalConfig, todo: list[EpisodeRef], finish) -> None:
+    method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+    workers = min(cfg.num_envs, len(todo))
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method),
+                                  initializer=init_worker, initargs=(cfg.to_dict(),))
+    try:
+        futures = {pool.submit(run_in_worker, ref, video_path(cfg, ref)): ref for ref in todo}
+        for fut in cf.as_completed(futures):
+            finish(fut.result())
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)

@@ -1,0 +1,46 @@
+"""Which episodes a run plays: the fixed lists, the first N of each, and the shard's share of them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from csot_bench.episodes.lists import all_lists, list_checksum, list_name, load_list
+from csot_bench.episodes.spec import EpisodeSpec
+
+
+@dataclass(frozen=True)
+class EpisodeRef:
+    """One episode of a fixed list; its identity is `id` = '<list name>/<index>'."""
+
+    list_name: str
+    index: int
+    suite: str
+    split: str
+    level: int
+    spec: EpisodeSpec
+
+    @property
+    def id(self) -> str:
+        return f"{self.list_name}/{self.index:04d}"
+
+
+def selected_lists(suite: str, split: str) -> list[tuple[str, str, int]]:
+    """(suite, split, level) of every list the run covers, in `all_lists()` order."""
+    return [x for x in all_lists() if suite in ("all", x[0]) and split in ("all", x[1])]
+
+
+def select_episodes(suite: str, split: str, episodes: int | None = None,
+                    shard: tuple[int, int] = (0, 1)) -> list[EpisodeRef]:
+    """The episodes of the selected lists (first `episodes` of each), then every n-th from position i."""
+    refs = []
+    for s, sp, lv in selected_lists(suite, split):
+        specs = load_list(s, sp, lv)
+        for index, spec in enumerate(specs[:episodes] if episodes else specs):
+            refs.append(EpisodeRef(list_name(s, sp, lv), index, s, sp, lv, spec))
+    i, n = shard
+    return refs[i::n]
+
+
+def list_checksums(suite: str, split: str) -> dict[str, str]:
+    """list name -> manifest checksum, for every list the run covers."""
+    return {list_name(*x): list_checksum(*x) for x in selected_lists(suite, split)}

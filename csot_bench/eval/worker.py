@@ -1,0 +1,155 @@
+"""One episode in a worker process: the env and the agent are built once per process and reused.
+
+The protocol lives here: a non-privileged agent never sees a `<cam>_mask` key, nor the simulator state vector
+(for obs_mode "state" it gets only proprioception and the instruction); only a privileged agent is bound to
+the simulator (`agent.bind(env.unwrapped)`). An exception in the agent (or the env) ends that episode as a
+failure with the error recorded; the worker goes on with the next episode.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+import traceback
+import zlib
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import csot_bench  # noqa: F401  (registers the env ids)
+from csot_bench.agents import make_agent
+from csot_bench.envs.registration import SUITE_IDS
+from csot_bench.eval.config import EvalConfig
+from csot_bench.eval.selection import EpisodeRef
+from csot_bench.labels import PROPRIO_DIM
+
+log = logging.getLogger(__name__)
+
+PRIVILEGED_SUFFIXES = ("_mask",)
+"""Observation keys withheld from non-privileged agents."""
+
+
+def agent_view(obs: Any, privileged: bool, obs_mode: str) -> Any:
+    """What the agent is allowed to see of the env's observation `obs`."""
+    if privileged:
+        return obs
+    if obs_mode == "state":  # flat privileged vector: keep proprioception only
+        return {"proprio": np.asarray(obs[:PROPRIO_DIM], dtype=np.float32)}
+    return {k: v for k, v in obs.items() if not k.endswith(PRIVILEGED_SUFFIXES)}
+
+
+def episode_seed(seed: int, list_name: str, index: int) -> list[int]:
+    """The agent's seed for one episode: independent of sharding and of which worker plays it."""
+    return [int(seed), zlib.crc32(list_name.encode()), int(index)]
+
+
+class EpisodeRunner:
+    """Holds one env and one agent; `run(ref)` plays a listed episode and returns its JSONL record."""
+
+    def __init__(self, cfg: EvalConfig, agent=None):
+        self.cfg = cfg
+        self.agent = agent if agent is not None else make_agent(cfg.agent, cfg.checkpoint, **cfg.agent_kwargs)
+        self.privileged = bool(getattr(self.agent, "privileged", False))
+        self.obs_mode = self.agent.obs_mode
+        self.env = None
+
+    def _env_for(self):
+        """One env for every episode (a listed spec rebuilds its episode whatever the env's suite)."""
+        if self.env is None:
+            kwargs = dict(split="train", obs_mode=self.obs_mode, image_size=self.cfg.image_size,
+                          cameras=list(self.cfg.cameras), render_mode="rgb_array" if self.cfg.video else None)
+            self.env = gym.make(SUITE_IDS["scene"], **kwargs)
+        return self.env
+
+    def run(self, ref: EpisodeRef, video_path: str | None = None) -> dict[str, Any]:
+        env = self._env_for()
+        spec = ref.spec
+        record: dict[str, Any] = {
+            "id": ref.id, "list": ref.list_name, "index": ref.index, "suite": ref.suite, "split": ref.split,
+            "level": ref.level, "task": spec.task, "instruction": spec.instruction, "episode_seed": spec.seed,
+            "agent": self.cfg.agent, "agent_version": str(getattr(self.agent, "version", "unknown")),
+            "privileged": self.privileged,
+            "seed": self.cfg.seed, "success": False, "steps": 0, "max_steps": spec.max_steps, "error": None,
+        }
+        frames: list[np.ndarray] = []
+        t_start = time.perf_counter()
+        agent_time = 0.0
+        info: dict[str, Any] = {}
+        stage = "env.reset"
+        try:
+            obs, info = env.reset(options={"episode": spec})
+            record["factors"] = info["factors"]
+            stage = "agent.reset"
+            if hasattr(self.agent, "seed"):
+                self.agent.seed(episode_seed(self.cfg.seed, ref.list_name, ref.index))
+            self.agent.reset()
+            if self.privileged:
+                self.agent.bind(env.unwrapped)
+            for _ in range(spec.max_steps):
+                if video_path is not None:
+                    frames.append(_frame(env, obs))
+                stage = "agent.act"
+                t0 = time.perf_counter()
+                action = self.agent.act(agent_view(obs, self.privileged, self.obs_mode))
+                agent_time += time.perf_counter() - t0
+                stage = "env.step"
+                obs, _, terminated, truncated, info = env.step(action)
+                record["steps"] += 1
+                if terminated or truncated:
+                    break
+            record["success"] = bool(info.get("success", False))
+            if info.get("physics_unstable"):
+                record["physics_unstable"] = True
+        except Exception as exc:  # the run goes on; the episode counts as a failure
+            record["success"] = False
+            record["error"] = f"{stage}: {type(exc).__name__}: {exc}"
+            record["traceback"] = traceback.format_exc(limit=8)
+            record.setdefault("factors", info.get("factors", {}))
+            log.warning("episode %s failed in %s: %r", ref.id, stage, exc)
+            if stage.startswith("env"):
+                self.close()  # rebuild the env for the next episode
+        record["wall_time_s"] = time.perf_counter() - t_start
+        record["agent_time_s"] = agent_time
+        if video_path is not None and frames:
+            from csot_bench.eval.video import write_video
+
+            try:
+                write_video(video_path, frames, spec.instruction, record["success"])
+                record["video"] = os.path.basename(video_path)
+            except Exception as exc:  # a video is a by-product: never fail the episode for it
+                log.warning("video of %s not written: %r", ref.id, exc)
+        return record
+
+    def close(self) -> None:
+        if self.env is not None:
+            self.env.close()
+            self.env = None
+
+
+def _frame(env, obs: Any) -> np.ndarray:
+    """agentview (+ wrist if rendered) side by side."""
+    views = []
+    if isinstance(obs, dict) and "agentview_rgb" in obs:
+        views.append(obs["agentview_rgb"])
+    else:
+        views.append(env.unwrapped.render())
+    if isinstance(obs, dict) and "wrist_rgb" in obs:
+        views.append(obs["wrist_rgb"])
+    return np.concatenate(views, axis=1)
+
+
+# --- process-pool entry points (module level, so spawn/forkserver can pickle them) ---------------------------
+_RUNNER: EpisodeRunner | None = None
+
+
+def init_worker(cfg_dict: dict[str, Any]) -> None:
+    global _RUNNER
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    _RUNNER = EpisodeRunner(EvalConfig.from_dict(cfg_dict))
+
+
+def run_in_worker(ref: EpisodeRef, video_path: str | None) -> dict[str, Any]:
+    assert _RUNNER is not None, "init_worker was not called"
+    return _RUNNER.run(ref, video_path)
