@@ -323,3 +323,31 @@ def test_resume_under_changed_code_warns(tmp_path, caplog):
     assert "code changed since" in caplog.text and "0123456789abcdef" in caplog.text
     with h5py.File(cfg.out, "r") as f:
         assert f.attrs["code_fingerprint"] == staging.code_fingerprint()
+
+
+def test_damaged_part_is_rerun_and_a_concurrent_run_is_refused(tmp_path, monkeypatch):
+    reference = make_config(str(tmp_path / "ref.hdf5"))
+    generate.generate(reference, progress=False)
+    cfg = make_config(str(tmp_path / "r.hdf5"))
+    fd = staging.open_staging(cfg.out + ".parts", cfg.content_args(TASKS))
+    with pytest.raises(RuntimeError, match="another csot-generate is writing"):
+        generate.generate(cfg, progress=False)
+    os.close(fd)
+    calls, write_demo = [], writer.write_demo
+
+    def fail_on_fourth(*args, **kwargs):  # stop after three parts, as a crash would
+        calls.append(1)
+        if len(calls) == 4:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return write_demo(*args, **kwargs)
+
+    monkeypatch.setattr(writer, "write_demo", fail_on_fourth)
+    with pytest.raises(writer.DiskFullError):
+        generate.generate(cfg, progress=False)
+    monkeypatch.undo()
+    parts = sorted(n for n in os.listdir(cfg.out + ".parts") if n.endswith(".h5"))
+    assert len(parts) == 3
+    with open(os.path.join(cfg.out + ".parts", parts[0]), "r+b") as fh:
+        fh.truncate(100)  # damaged behind the atomic rename's back (disk corruption)
+    generate.generate(cfg, progress=False)
+    assert_same_dataset(reference.out, cfg.out)
