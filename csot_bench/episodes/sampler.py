@@ -16,7 +16,7 @@ from csot_bench.tasks.base import RELATION_DIRECTIONS
 
 SUITES = ("scene", "object", "task", "compound")
 SUITE_AXES = {"scene": ("scene",), "object": ("object",), "task": ("task",), "compound": ("scene", "object", "task")}
-WORKSPACE = ((-0.2, 0.16), (-0.25, 0.25))
+WORKSPACE = ((-0.2, 0.16), (-0.3, 0.3))
 """Table region (x, y) every object centre and goal stays in: reachable with the gripper pointing down."""
 CLEARANCE = 0.025
 """Free space (m) kept between the footprints of any two objects at the start of an episode."""

@@ -1,0 +1,36 @@
+"""The released evaluation episode lists are intact and still what the sampler draws."""
+
+import collections
+import json
+
+import pytest
+
+from csot_bench.episodes import lists
+from csot_bench.episodes.sampler import suite_tasks
+from csot_bench.episodes.spec import EpisodeSpec
+
+
+@pytest.mark.parametrize("suite,split,level", lists.all_lists())
+def test_list_matches_manifest_and_sampler(suite, split, level):
+    episodes = lists.load_list(suite, split, level)
+    assert lists.checksum(episodes) == lists.list_checksum(suite, split, level)
+    # A change of the sampler or the pools under a released version must bump EPISODE_LIST_VERSION.
+    assert lists.checksum(lists.draw_list(suite, split, level)) == lists.list_checksum(suite, split, level)
+    counts = collections.Counter(e.task for e in episodes)
+    assert set(counts) == set(suite_tasks(suite, split, max(level, 1)))
+    assert set(counts.values()) == {lists.EPISODES_PER_TASK}
+    assert all(e.suite == suite and e.split == split and e.level == level for e in episodes)
+
+
+def test_spec_json_round_trip_is_exact():
+    for episode in lists.load_list("compound", "test", 3)[:20]:
+        assert EpisodeSpec.from_dict(json.loads(episode.to_json())) == episode
+
+
+def test_bad_spec_is_rejected_with_the_field_named():
+    data = lists.load_list("scene", "train")[0].to_dict()
+    del data["scene"]["camera_azimuth"]
+    with pytest.raises(ValueError, match="camera_azimuth"):
+        EpisodeSpec.from_dict(data)
+    with pytest.raises(ValueError, match="no episode list"):
+        lists.load_list("scene", "test", 7)
