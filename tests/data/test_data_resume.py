@@ -346,7 +346,7 @@ def test_damaged_part_is_rerun_and_a_concurrent_run_is_refused(tmp_path, monkeyp
         generate.generate(cfg, progress=False)
     monkeypatch.undo()
     parts = sorted(n for n in os.listdir(cfg.out + ".parts") if n.endswith(".h5"))
-    assert len(parts) == 3
+    assert len(parts) >= 3  # (attempts already submitted when the error came back still finish)
     with open(os.path.join(cfg.out + ".parts", parts[0]), "r+b") as fh:
         fh.truncate(100)  # damaged behind the atomic rename's back (disk corruption)
     generate.generate(cfg, progress=False)
