@@ -1,7 +1,7 @@
 """Backbones from `transformers` (paper §3.1, §5): SigLIP vision, DINOv2, Qwen3, and the tokenizer.
 
 Each is either a random model from a config (the tiny/small presets; the paper preset on the meta device for
-cost figures) or `from_pretrained(local_path, local_files_only=True)`. No function here reaches a model hub:
+cost figures) or `from_pretrained(local_path, local_files_only=True, use_safetensors=True)` (never pickle). No function here reaches a model hub:
 a missing local folder is an error, never a download.
 """
 
@@ -41,7 +41,7 @@ def build_siglip(kwargs: dict[str, Any], path: str | None = None, attn: str = "s
     """SigLIP vision tower without its pooling head; patch tokens are `last_hidden_state` (B, P, D)."""
     if path is not None:
         model = SiglipVisionModel.from_pretrained(
-            _local_dir(path, "SigLIP"), local_files_only=True, attn_implementation=attn
+            _local_dir(path, "SigLIP"), local_files_only=True, use_safetensors=True, attn_implementation=attn
         )
         logger.info("SigLIP loaded from %s", path)
         return model
@@ -53,7 +53,9 @@ def build_siglip(kwargs: dict[str, Any], path: str | None = None, attn: str = "s
 def build_dinov2(kwargs: dict[str, Any], path: str | None = None, attn: str = "sdpa") -> Dinov2Model:
     """DINOv2 (the geometric encoder of VGGT); `last_hidden_state` is (B, 1 + P, D) with the CLS first."""
     if path is not None:
-        model = Dinov2Model.from_pretrained(_local_dir(path, "DINOv2"), local_files_only=True, attn_implementation=attn)
+        model = Dinov2Model.from_pretrained(
+            _local_dir(path, "DINOv2"), local_files_only=True, use_safetensors=True, attn_implementation=attn
+        )
         logger.info("DINOv2 loaded from %s", path)
         return model
     cfg = Dinov2Config(**kwargs)
@@ -64,7 +66,9 @@ def build_dinov2(kwargs: dict[str, Any], path: str | None = None, attn: str = "s
 def build_qwen3(kwargs: dict[str, Any], path: str | None = None, attn: str = "sdpa") -> Qwen3Model:
     """Qwen3 decoder (no LM head), run through `inputs_embeds`."""
     if path is not None:
-        model = Qwen3Model.from_pretrained(_local_dir(path, "Qwen3"), local_files_only=True, attn_implementation=attn)
+        model = Qwen3Model.from_pretrained(
+            _local_dir(path, "Qwen3"), local_files_only=True, use_safetensors=True, attn_implementation=attn
+        )
         logger.info("Qwen3 loaded from %s", path)
         return model
     cfg = Qwen3Config(**kwargs, pad_token_id=0)

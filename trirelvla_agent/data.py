@@ -8,7 +8,7 @@ DataLoader turns a list of items into the batched observation dict that the poli
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -22,7 +22,8 @@ class DemoWindowDataset(Dataset):
         paths: Dataset files.
         action_horizon: Actions per window (the policy's chunk size).
         obs_horizon: Observation frames per window; 1 gives arrays without the history dim.
-        keys: Observation keys to read (None: all). Missing ones raise a KeyError naming them.
+        keys: Observation keys to read (None: all), or a function of the files' keys that returns them.
+            Missing ones raise a ValueError naming them.
         max_windows: Keep only the first N windows (tests, overfitting checks).
     """
 
@@ -31,16 +32,18 @@ class DemoWindowDataset(Dataset):
         paths: Sequence[str | os.PathLike],
         action_horizon: int,
         obs_horizon: int = 1,
-        keys: Sequence[str] | None = None,
+        keys: Sequence[str] | Callable[[tuple[str, ...]], Sequence[str]] | None = None,
         max_windows: int | None = None,
     ) -> None:
         from csot_bench.data.reader import DemoReader
 
         self.reader = DemoReader(list(paths))
+        if callable(keys):  # chosen from the keys the files have (e.g. masks only where present)
+            keys = keys(tuple(self.reader.obs_keys))
         if keys is not None:
             missing = sorted(set(keys) - set(self.reader.obs_keys))
             if missing:
-                raise KeyError(
+                raise ValueError(
                     f"dataset {list(paths)} lacks observation keys {missing} (has {list(self.reader.obs_keys)})"
                 )
         self.keys = None if keys is None else list(keys)

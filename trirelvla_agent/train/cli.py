@@ -98,8 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     config = _config(args)
     torch.manual_seed(args.seed)  # parameter initialisation
     policy = get_agent(args.agent).policy_cls(config)
-    probe = DemoWindowDataset(args.data, action_horizon=1, max_windows=1)
-    keys = policy.dataset_keys(probe.reader.obs_keys) if hasattr(policy, "dataset_keys") else None
+    keys = getattr(policy, "dataset_keys", None)  # available keys -> the ones this policy reads
     dataset = DemoWindowDataset(
         args.data, action_horizon=getattr(config, "chunk_size", 1), keys=keys, max_windows=args.max_windows
     )
