@@ -16,11 +16,13 @@ from csot_bench.tasks.base import RELATION_DIRECTIONS
 
 SUITES = ("scene", "object", "task", "compound")
 SUITE_AXES = {"scene": ("scene",), "object": ("object",), "task": ("task",), "compound": ("scene", "object", "task")}
-WORKSPACE = ((-0.2, 0.16), (-0.3, 0.3))
+WORKSPACE = ((-0.2, 0.16), (-0.32, 0.32))
 """Table region (x, y) every object centre and goal stays in: reachable with the gripper pointing down."""
+REACH = ((-0.25, 0.23), (-0.33, 0.33))
+"""Table region the gripper can reach pointing down (where an expert's push starts)."""
 CLEARANCE = 0.025
 """Free space (m) kept between the footprints of any two objects at the start of an episode."""
-MAX_TRIES = 500
+MAX_TRIES = 3000
 
 
 def _uniform_band(rng: np.random.Generator, bands: tuple[tuple[float, float], ...]) -> float:
@@ -111,13 +113,14 @@ def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference:
     if reference is None:
         return txy, None, [(txy, rt)]
     rr = _radius(reference)
-    if task == "push":
+    if task == "push":  # the target starts beyond its goal, on the far side from the reference, and is pushed back
         u = np.asarray(RELATION_DIRECTIONS[relation])
-        side = np.array([-u[1], u[0]]) * (1 if rng.random() < 0.5 else -1)
-        goal = np.asarray(txy) - side * rng.uniform(0.1, 0.15)
-        rxy = goal - u * (rt + rr + 0.03)
-        keep = [(txy, rt), (tuple(goal), rt), (tuple((goal + txy) / 2), rt)]
-        if not _in_box(goal, WORKSPACE):
+        gap = rt + rr + 0.03
+        rxy = np.asarray(txy) - u * (gap + rng.uniform(0.05, 0.14))
+        goal = rxy + u * gap
+        hand_start = np.asarray(txy) + u * (rt + 0.06)
+        keep = [(txy, rt), (tuple(goal), rt), (tuple((goal + txy) / 2), rt), (tuple(hand_start), 0.03)]
+        if not (_in_box(goal, WORKSPACE) and _in_box(hand_start, REACH)):
             return None
     else:
         angle, dist = rng.uniform(-np.pi, np.pi), rng.uniform(rt + rr + 0.06, rt + rr + 0.18)

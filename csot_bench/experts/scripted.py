@@ -178,24 +178,25 @@ class ReachExpert(Expert):
 
 
 class PushExpert(Expert):
-    """Line up behind the target on the far side from its goal, lower the closed fingers, push, re-aiming each step.
+    """Line up behind the target on the far side from the reference, lower the closed fingers and push the target
+    back toward its goal beside the reference, re-aiming every step; stop once the relation holds with margin.
 
-    The fingers close across the push line, so the hand's narrow side faces the object.
+    The fingers close across the push line, so the palm's flat side pushes.
     """
 
     def _act(self, view: SimView, episode) -> np.ndarray:
         if not hasattr(self, "goal"):
-            self.goal = relation_goal(view, episode.relation, gap=float(self.rng.uniform(0.02, 0.04)))
+            self.goal = relation_goal(view, episode.relation, gap=float(self.rng.uniform(0.025, 0.035)))
             self.push_z = FINGER_CLEARANCE + 0.004
+            self.line = self.goal - view.pos(TARGET)[:2]
+            self.line /= max(float(np.linalg.norm(self.line)), 1e-6)
+            self.replans = 0
         obj = view.pos(TARGET)[:2]
         to_goal = self.goal - obj
-        dist = float(np.linalg.norm(to_goal))
-        direction = to_goal / max(dist, 1e-6)
-        yaw = float(np.arctan2(direction[1], direction[0])) + np.pi / 2
+        direction = to_goal / max(float(np.linalg.norm(to_goal)), 1e-6)
+        yaw = float(np.arctan2(self.line[1], self.line[0])) + np.pi / 2
         yaw = min((yaw, yaw + np.pi), key=lambda c: abs(wrap(c - ee_yaw(view))))  # the hand is symmetric
-        if self.phase <= 1:
-            self.line = direction
-        behind = obj - self.line * (view.footprint[TARGET] + 0.045)
+        behind = obj - self.line * (view.footprint[TARGET] + 0.05)
         if self.phase == 0:  # above the start point
             action, err = servo(view, [*behind, 0.1], yaw, CLOSED, self.speed)
             if err < 0.012 or self.timer > 50:
@@ -206,9 +207,15 @@ class PushExpert(Expert):
             if err < 0.008 or self.timer > 30:
                 self.next_phase()
             return action
-        if self.phase == 2:  # push along the line, aiming at the object's centre
-            if dist < 0.01 or self.timer > 100:
+        if self.phase == 2:  # push along the line, aiming through the object's centre at the goal
+            remaining = float(to_goal @ self.line)
+            lateral = abs(float(to_goal @ np.array([-self.line[1], self.line[0]])))
+            if remaining < 0.004 or self.timer > 100:
                 self.next_phase()
+            elif lateral > 0.02 and remaining > 0.02 and self.replans < 2:  # drifted off the line: line up again
+                self.replans += 1
+                self.line = direction
+                self.phase, self.timer = 0, 0
             contact = obj - direction * (view.footprint[TARGET] - 0.01)
             action, _ = servo(view, [*contact, self.push_z], yaw, CLOSED, 0.3)
             return action
