@@ -40,6 +40,8 @@ class EvalConfig:
     """Directory or file of the agent's weights; None for agents that need none."""
     checkpoint_hash: str | None = None
     """sha256 over the checkpoint's weight files (filled in by the harness)."""
+    list_checksums: dict[str, str] = field(default_factory=dict)
+    """list name -> sha256 of the episodes actually played (filled in by the harness when the run starts)."""
     agent_kwargs: dict[str, Any] = field(default_factory=dict)
     """Extra keyword arguments of the agent's factory."""
     suite: str = "all"

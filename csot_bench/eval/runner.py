@@ -19,7 +19,7 @@ from tqdm import tqdm
 from csot_bench.agents import make_agent
 from csot_bench.eval.config import EvalConfig, load_config, save_config
 from csot_bench.eval.results import CONFIG_FILE, RESULTS_FILE, ResultsWriter, read_results
-from csot_bench.eval.selection import EpisodeRef, select_episodes
+from csot_bench.eval.selection import EpisodeRef, list_checksums, select_episodes
 from csot_bench.eval.worker import EpisodeRunner, init_worker, run_in_worker
 
 log = logging.getLogger(__name__)
@@ -77,12 +77,16 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
     """
     if cfg.checkpoint is not None and cfg.checkpoint_hash is None:
         cfg.checkpoint_hash = checkpoint_hash(cfg.checkpoint)
+    if not cfg.list_checksums:
+        cfg.list_checksums = list_checksums(cfg.suite, cfg.split)
     if agent is None:  # fail here, clearly, before any worker starts (unknown name, missing checkpoint)
         agent = make_agent(cfg.agent, cfg.checkpoint, **cfg.agent_kwargs)
     elif cfg.num_envs > 1:
         raise ValueError("an agent instance can only be evaluated in-process (num_envs=1)")
     prepare_out(cfg)
     refs = select_episodes(cfg.suite, cfg.split, cfg.episodes, cfg.shard)
+    if list_checksums(cfg.suite, cfg.split) != cfg.list_checksums:
+        raise ConfigMismatchError("the episode lists changed while the run started; run it again")
     results_path = os.path.join(cfg.out, RESULTS_FILE)
     done = {r["id"]: r for r in read_results(results_path, repair=True)}
     todo = [r for r in refs if r.id not in done]

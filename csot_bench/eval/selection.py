@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from csot_bench.episodes.lists import all_lists, list_checksum, list_name, load_list
+from csot_bench.episodes.lists import all_lists, checksum, list_name, load_list
 from csot_bench.episodes.spec import EpisodeSpec
 
 
@@ -42,5 +42,5 @@ def select_episodes(suite: str, split: str, episodes: int | None = None,
 
 
 def list_checksums(suite: str, split: str) -> dict[str, str]:
-    """list name -> manifest checksum, for every list the run covers."""
-    return {list_name(*x): list_checksum(*x) for x in selected_lists(suite, split)}
+    """list name -> checksum of the list's episodes as loaded now (verified against the manifest)."""
+    return {list_name(*x): checksum(load_list(*x)) for x in selected_lists(suite, split)}

@@ -12,7 +12,6 @@ from typing import Any
 import csot_bench
 from csot_bench.episodes.lists import EPISODE_LIST_VERSION
 from csot_bench.eval.config import EvalConfig
-from csot_bench.eval.selection import list_checksums
 from csot_bench.eval.stats import wilson
 
 SCHEMA_VERSION = "csot-leaderboard-v1"
@@ -50,6 +49,8 @@ def _cell(k: int, n: int) -> dict[str, Any]:
 
 def build_submission(cfg: EvalConfig, records: list[dict[str, Any]], notes: str = "") -> dict[str, Any]:
     """The submission dict: per (suite, split, level) and per (suite, split) success with Wilson CI and counts."""
+    if not cfg.list_checksums:
+        raise ValueError("the configuration has no episode-list checksums: it did not come from run_eval")
     if cfg.shard != (0, 1):
         raise ValueError(f"a submission needs the whole evaluation, not shard {cfg.shard}: merge the shards first")
     cells: dict[tuple, list[int]] = {}
@@ -74,7 +75,7 @@ def build_submission(cfg: EvalConfig, records: list[dict[str, Any]], notes: str 
         "dirty": dirty,
         "config": cfg.result_fields(),
         "checkpoint_hash": cfg.checkpoint_hash,
-        "episode_lists": {"version": EPISODE_LIST_VERSION, "checksums": list_checksums(cfg.suite, cfg.split)},
+        "episode_lists": {"version": EPISODE_LIST_VERSION, "checksums": dict(cfg.list_checksums)},
         "results": sorted(results, key=lambda x: (x["suite"], x["split"], x["level"])),
         "splits": sorted(splits, key=lambda x: (x["suite"], x["split"])),
         "total": _cell(total, len(records)),
