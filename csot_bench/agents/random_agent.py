@@ -6,23 +6,34 @@ from typing import Any
 
 import numpy as np
 
-from csot_bench.agents.base import Agent
+from csot_bench.agents.base import AGENT_OBS_MODES, Agent
 from csot_bench.labels import ACTION_DIM
 
 
 class RandomAgent(Agent):
-    """Reads nothing: obs_mode "state" only so that no image is rendered; not privileged."""
+    """Reads nothing: obs_mode "state" by default so that no image is rendered; not privileged.
+
+    `obs_mode="rgb"` or `"rgbd"` makes the env render anyway (the cost an image agent's evaluation pays, for
+    `benchmarks/eval_speed.py`); the actions are the same.
+    """
 
     name = "random"
     version = "1"
     privileged = False
     obs_mode = "state"
 
+    def __init__(self, seed: int = 0, obs_mode: str = "state"):
+        super().__init__(seed)
+        if obs_mode not in AGENT_OBS_MODES:
+            raise ValueError(f"obs_mode {obs_mode!r} is not one of {list(AGENT_OBS_MODES)}")
+        self.obs_mode = obs_mode
+
     def act(self, obs: Any) -> np.ndarray:
         return self.rng.uniform(-1.0, 1.0, size=ACTION_DIM).astype(np.float32)
 
 
-def make_random_agent(checkpoint: str | None = None, seed: int = 0, **kwargs: Any) -> RandomAgent:
+def make_random_agent(checkpoint: str | None = None, seed: int = 0, obs_mode: str = "state",
+                      **kwargs: Any) -> RandomAgent:
     if kwargs:
-        raise ValueError(f"the random agent takes no options, got {sorted(kwargs)}")
-    return RandomAgent(seed)
+        raise ValueError(f"the random agent takes only obs_mode, got {sorted(kwargs)}")
+    return RandomAgent(seed, obs_mode)

@@ -46,19 +46,46 @@ def plot_levels(summary: dict[str, Any], path: str) -> str:
     """Success against shift severity: level 0 = train list, 1-3 = test levels, one curve per axis."""
     t = summary["by_list"]
     fig, ax = plt.subplots(figsize=(4.6, 3.2))
-    for suite in [s for s in SUITES if s in set(t["suite"])]:
+    for j, suite in enumerate(s for s in SUITES if s in set(t["suite"])):
         rows = sorted(t[t["suite"] == suite].itertuples(), key=lambda r: r.level)
-        lv = np.array([r.level for r in rows])
-        y = np.array([100 * r.success for r in rows])
-        lo, hi = np.array([100 * r.ci_low for r in rows]), np.array([100 * r.ci_high for r in rows])
-        ax.plot(lv, y, marker="o", label=AXIS_TITLES[suite])
-        ax.fill_between(lv, lo, hi, alpha=0.15)
+        lv = np.array([r.level for r in rows]) + (j - 1.5) * 0.06  # side by side, whiskers apart
+        ax.errorbar(lv, [100 * r.success for r in rows], yerr=_err(rows), marker="o", capsize=3,
+                    label=AXIS_TITLES[suite])
     ax.set_xticks([0, 1, 2, 3], ["train", "L1", "L2", "L3"])
     ax.set_xlabel("shift severity")
     ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)
     ax.set_title(f"{summary['agent']}: success per level", fontsize=9)
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+KEY_FACTORS = {"scene": "scene.table_texture", "object": "object.category", "task": "task.skill",
+               "compound": "object.category"}
+"""The factor shown per axis in `plot_factors` (the one the axis's test split shifts most visibly)."""
+
+
+def plot_factors(summary: dict[str, Any], path: str) -> str | None:
+    """Test success per value of each axis's key factor (horizontal bars, Wilson 95% whiskers)."""
+    f = summary["factors"]
+    if f.empty:
+        return None
+    panels = [(s, KEY_FACTORS[s]) for s in SUITES if ((f["suite"] == s) & (f["split"] == "test")).any()]
+    if not panels:
+        return None
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.4), squeeze=False)
+    for ax, (suite, factor) in zip(axes[0], panels):
+        rows = list(f[(f["suite"] == suite) & (f["split"] == "test") & (f["factor"] == factor)].itertuples())
+        ys = np.arange(len(rows))
+        ax.barh(ys, [100 * r.success for r in rows], xerr=_err(rows), capsize=2, color="#DD8452")
+        ax.set_yticks(ys, [f"{r.value} ({r.episodes})" for r in rows], fontsize=7)
+        ax.set_xlim(0, 105)
+        ax.set_xlabel("success (%)", fontsize=8)
+        ax.set_title(f"{AXIS_TITLES[suite]} test: {factor}", fontsize=8)
+    fig.suptitle(f"{summary['agent']}: success per factor value (unseen values, 95% Wilson CI)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

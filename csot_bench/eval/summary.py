@@ -183,8 +183,11 @@ def write_summary(summary: dict[str, Any], out_dir: str, plots: bool = True) -> 
     with open(paths["table1"], "w") as f:
         f.write(text + "\n")
     if plots:
-        from csot_bench.eval.plots import plot_axes, plot_levels
+        from csot_bench.eval.plots import plot_axes, plot_factors, plot_levels
 
         paths["axes_png"] = plot_axes(summary, os.path.join(out_dir, "generalization_axes.png"))
         paths["levels_png"] = plot_levels(summary, os.path.join(out_dir, "generalization_levels.png"))
+        factors_png = plot_factors(summary, os.path.join(out_dir, "generalization_factors.png"))
+        if factors_png:
+            paths["factors_png"] = factors_png
     return paths
