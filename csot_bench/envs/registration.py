@@ -22,3 +22,4 @@ def register_envs() -> None:
 
 
 register_envs()
+from csot_bench.external.registration import register_external_envs; register_external_envs()  # issue #7: CSOT/MetaWorld-Scene-v0, CSOT/Fetch-Scene-v0 (optional deps imported only when made)
