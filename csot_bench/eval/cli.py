@@ -22,7 +22,7 @@ from csot_bench.agents import AgentError, list_agents
 from csot_bench.eval.config import SPLIT_CHOICES, SUITE_CHOICES, EvalConfig, parse_shard
 from csot_bench.eval.merge import MergeError, merge_runs
 from csot_bench.eval.runner import ConfigMismatchError, run_eval
-from csot_bench.eval.submit import build_submission, write_submission
+from csot_bench.eval.submit import build_submission, read_provenance, write_submission
 from csot_bench.eval.summary import format_table1, summarize, write_summary
 
 log = logging.getLogger("csot_bench.eval")
@@ -99,7 +99,7 @@ def main_merge(argv: list[str]) -> int:
         return 2
     report(summarize(records), args.out, not args.no_plots)
     if args.submit:
-        write_submission(args.submit, build_submission(cfg, records, args.notes))
+        write_submission(args.submit, build_submission(cfg, records, args.notes, read_provenance(args.dirs[0])))
         print(f"submission: {args.submit}")
     return 0
 
@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     report(summarize(records), cfg.out, not args.no_plots)
     if args.submit:
         try:
-            write_submission(args.submit, build_submission(cfg, records, args.notes))
+            write_submission(args.submit, build_submission(cfg, records, args.notes, read_provenance(cfg.out)))
         except ValueError as exc:
             print(f"csot-eval: {exc}", file=sys.stderr)
             return 2

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import hashlib
+import json
 import logging
 import multiprocessing as mp
 import os
@@ -63,6 +64,20 @@ def prepare_out(cfg: EvalConfig) -> None:
     save_config(cfg, path)
 
 
+PROVENANCE_FILE = "provenance.json"
+
+
+def _write_provenance(out: str) -> None:
+    """Commit, package version and hardware when the run first started (kept across resumes)."""
+    path = os.path.join(out, PROVENANCE_FILE)
+    if os.path.exists(path):
+        return
+    from csot_bench.eval.submit import provenance
+
+    with open(path, "w") as f:
+        json.dump(provenance(), f, indent=1)
+
+
 def video_path(cfg: EvalConfig, ref: EpisodeRef) -> str | None:
     if not cfg.video or ref.index >= cfg.video_episodes:
         return None
@@ -84,6 +99,7 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
     elif cfg.num_envs > 1:
         raise ValueError("an agent instance can only be evaluated in-process (num_envs=1)")
     prepare_out(cfg)
+    _write_provenance(cfg.out)
     refs = select_episodes(cfg.suite, cfg.split, cfg.episodes, cfg.shard)
     if list_checksums(cfg.suite, cfg.split) != cfg.list_checksums:
         raise ConfigMismatchError("the episode lists changed while the run started; run it again")

@@ -42,13 +42,24 @@ def hardware() -> dict[str, Any]:
             "python": platform.python_version()}
 
 
+def provenance() -> dict[str, Any]:
+    """What a submission records about where the evaluation ran: commit, versions, hardware, start date."""
+    commit, dirty = git_commit()
+    return {"commit": commit, "dirty": dirty, "csot_bench_version": csot_bench.__version__, "hardware": hardware(),
+            "date": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")}
+
+
 def _cell(k: int, n: int) -> dict[str, Any]:
     lo, hi = wilson(k, n)
     return {"episodes": n, "successes": k, "success": k / n, "ci_low": lo, "ci_high": hi}
 
 
-def build_submission(cfg: EvalConfig, records: list[dict[str, Any]], notes: str = "") -> dict[str, Any]:
-    """The submission dict: per (suite, split, level) and per (suite, split) success with Wilson CI and counts."""
+def build_submission(cfg: EvalConfig, records: list[dict[str, Any]], notes: str = "",
+                     prov: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The submission dict: per (suite, split, level) and per (suite, split) success with Wilson CI and counts.
+
+    `prov` is the run's provenance (commit, versions, hardware, date at the start); default: as of now.
+    """
     if not cfg.list_checksums:
         raise ValueError("the configuration has no episode-list checksums: it did not come from run_eval")
     if cfg.shard != (0, 1):
@@ -61,7 +72,7 @@ def build_submission(cfg: EvalConfig, records: list[dict[str, Any]], notes: str 
             c[1] += 1
     results = [{"suite": k[0], "split": k[1], "level": k[2], **_cell(*v)} for k, v in cells.items() if len(k) == 3]
     splits = [{"suite": k[0], "split": k[1], **_cell(*v)} for k, v in cells.items() if len(k) == 2]
-    commit, dirty = git_commit()
+    prov = prov or provenance()
     privileged = any(r["privileged"] for r in records)
     agent_version = next((r.get("agent_version") for r in records if r.get("agent_version")), None)
     total = sum(bool(r["success"]) for r in records)
@@ -70,9 +81,9 @@ def build_submission(cfg: EvalConfig, records: list[dict[str, Any]], notes: str 
         "agent": cfg.agent,
         "version": str(agent_version or "unknown"),
         "privileged": privileged,
-        "csot_bench_version": csot_bench.__version__,
-        "commit": commit,
-        "dirty": dirty,
+        "csot_bench_version": prov["csot_bench_version"],
+        "commit": prov["commit"],
+        "dirty": prov["dirty"],
         "config": cfg.result_fields(),
         "checkpoint_hash": cfg.checkpoint_hash,
         "episode_lists": {"version": EPISODE_LIST_VERSION, "checksums": dict(cfg.list_checksums)},
@@ -80,8 +91,8 @@ def build_submission(cfg: EvalConfig, records: list[dict[str, Any]], notes: str 
         "splits": sorted(splits, key=lambda x: (x["suite"], x["split"])),
         "total": _cell(total, len(records)),
         "errors": sum(bool(r.get("error")) for r in records),
-        "hardware": hardware(),
-        "date": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "hardware": prov["hardware"],
+        "date": prov["date"],
         "notes": notes,
     }
 
@@ -91,3 +102,11 @@ def write_submission(path: str, submission: dict[str, Any]) -> None:
     with open(path, "w") as f:
         json.dump(submission, f, indent=1)
         f.write("\n")
+
+
+def read_provenance(out: str) -> dict[str, Any] | None:
+    path = os.path.join(out, "provenance.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
