@@ -13,6 +13,11 @@ import numpy as np
 
 SLIDE_COEF = 0.8
 """Sliding distance (m) of the puck per squared strike action (measured: 0.2 m at 0.5, 0.4 m at 0.7)."""
+SLIDE_LONG = 0.03
+"""Aim this far (m) past the goal: success is checked every step, so a puck passing within 5 cm counts, while
+one that stops short out of the arm's reach is lost."""
+SLIDE_DEFLECT = 1.15
+"""Measured ratio tan(strike angle) / tan(puck course angle), angles from +x."""
 SLIDE_GAP = 0.065
 """Distance (m) behind the puck's centre where a strike starts."""
 GAIN = 12.0
@@ -64,6 +69,9 @@ class FetchExpert:
             self.phase = "align"
         to_goal = goal[:2] - obj[:2]
         u = to_goal / max(np.linalg.norm(to_goal), 1e-6)
+        # the fingers' flat front face (normal +x) deflects the puck towards +x: tan(out) ~ tan(in) / SLIDE_DEFLECT,
+        # so strike along a direction turned away from x by that much
+        u = np.array([u[0], u[1] * SLIDE_DEFLECT]) / np.hypot(u[0], u[1] * SLIDE_DEFLECT)
         behind = obj[:2] - u * SLIDE_GAP
         if np.linalg.norm(grip[:2] - behind) > 0.008:
             self.phase = "align"
@@ -76,7 +84,7 @@ class FetchExpert:
             return np.append(_move(np.append(behind, obj[2]) - grip), 0.0)
         self.phase = "strike"
         self._u, self._strike_from = u, grip[:2].copy()
-        self._a = float(np.clip(np.sqrt(max(np.linalg.norm(to_goal) - 0.015, 0.0) / SLIDE_COEF), 0.2, 1.0))
+        self._a = float(np.clip(np.sqrt((np.linalg.norm(to_goal) + SLIDE_LONG) / SLIDE_COEF), 0.2, 1.0))
         return np.array([*(u * self._a), 0.0, 0.0])
 
     def _pick(self, grip, obj, goal, width) -> np.ndarray:
