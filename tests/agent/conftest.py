@@ -16,7 +16,7 @@ from trirelvla_agent.data import DemoWindowDataset  # noqa: E402
 from trirelvla_agent.policies.trirelvla import TriRelVLAConfig  # noqa: E402
 from trirelvla_agent.policies.trirelvla.modeling_trirelvla import TriRelVLAPolicy  # noqa: E402
 
-torch.set_num_threads(2)
+torch.set_num_threads(1)  # OpenMP threads spin badly when the CPU is shared; one is robust
 
 
 @pytest.fixture(scope="session")
