@@ -81,6 +81,9 @@ def report(summary: dict, out_dir: str, plots: bool) -> None:
                   f"{100 * r.gap:+6.1f}")
     print(f"\n{summary['episodes']} episodes, {summary['successes']} successes, {summary['errors']} agent/env errors, "
           f"{summary['physics_unstable']} physics-unstable; privileged: {str(summary['privileged']).lower()}")
+    if summary["first_step_successes"]:
+        log.warning("successes on the first step (the goal already held at reset; check the episode lists): %s",
+                    summary["first_step_successes"])
     print(f"summary: {paths['json']} (+ CSV, table1.txt{', PNG plots' if plots else ''})")
 
 

@@ -136,6 +136,14 @@ def format_table1(rows: dict[str, dict[str, Any]], groups: dict[str, str] | None
     return "\n".join(out)
 
 
+def _first_step(df: pd.DataFrame) -> dict[str, int]:
+    """task -> successes on the very first step: episodes whose goal already held at reset (a list or task bug)."""
+    if "steps" not in df:
+        return {}
+    hit = df[df["success"] & (df["steps"] <= 1)]
+    return {str(k): int(v) for k, v in hit.groupby("task").size().items()}
+
+
 def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
     """Every table of the summary as JSON-ready lists of rows (see the module docstring)."""
     df = records_frame(records)
@@ -152,6 +160,7 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
     out = {
         "agent": agent, "privileged": privileged, "episodes": len(df), "successes": int(df["success"].sum()),
         "errors": int(errors.sum()), "physics_unstable": int(unstable.sum()),
+        "first_step_successes": _first_step(df),
         "by_list": by_list, "by_suite_split": by_suite_split, "by_split": by_split, "by_task": by_task,
         "gaps": gaps(df), "factors": factor_breakdown(df), "table1": table1_row(df),
     }
