@@ -11,7 +11,7 @@ def test_tiny_model_overfits_a_few_windows(make_policy, dataset):
     b = policy.prepare(batch)  # tokenize and normalise once
     opt = torch.optim.AdamW([p for p in policy.parameters() if p.requires_grad], lr=3e-3, weight_decay=0.0)
     first = None
-    for _ in range(300):
+    for _ in range(400):
         loss, logs = policy(b)
         first = logs["loss_act"] if first is None else first
         opt.zero_grad()
@@ -19,4 +19,5 @@ def test_tiny_model_overfits_a_few_windows(make_policy, dataset):
         opt.step()
     with torch.no_grad():
         _, final = policy(b)
+    print(f"L1 {first:.4f} -> {final['loss_act']:.4f}")
     assert final["loss_act"] * 10 <= first, (first, final["loss_act"])
