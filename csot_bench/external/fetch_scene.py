@@ -71,7 +71,7 @@ def _layout(task: str) -> SceneLayout:
         table_geoms=("table0",) if slide else ("body:table0",), floor_geoms=("floor0",), table_z=0.4,
         lookat=(1.35, 0.75, 0.45), azimuth_offset=0.0, wall_pos=(-0.6, 0.75, 1.0), wall_size=(0.02, 3.0, 1.5),
         distractor_region=((1.1, 1.9), (0.35, 1.15)) if slide else ((1.09, 1.51), (0.43, 1.07)), hand_body=HAND_ROOT,
-        wrist_eye=(-0.1, 0.0, 0.1), wrist_target=(0.08, 0.0, -0.12),
+        wrist_eye=(-0.08, 0.0, 0.06), wrist_target=(0.06, 0.0, -0.25),
     )
 
 

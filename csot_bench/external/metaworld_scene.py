@@ -72,7 +72,7 @@ LAYOUT = SceneLayout(
     table_geoms=("body:tablelink",), floor_geoms=("floor",), table_z=0.0, lookat=(0.0, 0.65, 0.05),
     azimuth_offset=90.0, wall_pos=(0.0, -1.2, 0.3), wall_size=(3.0, 0.02, 1.5),
     distractor_region=((-0.55, 0.55), (0.32, 0.92)), hand_body="hand",
-    wrist_eye=(0.0, -0.08, 0.1), wrist_target=(0.0, 0.06, -0.12),
+    wrist_eye=(0.0, 0.05, 0.0), wrist_target=(0.0, 0.12, -0.2),
 )
 
 

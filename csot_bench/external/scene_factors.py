@@ -27,6 +27,8 @@ HIDDEN_GROUP = 3
 DISTRACTOR_MASS = 0.03
 CAMERA_FOVY = 50.0
 WRIST_FOVY = 75.0
+NEAR_CLIP, FAR_CLIP = 0.01, 30.0
+"""Near and far clip planes of every camera (m): the wrist camera is a few centimetres from the fingers."""
 
 
 @dataclass(frozen=True)
@@ -216,7 +218,13 @@ class SceneHandles:
         self.slot_geoms = {(k, c): np.flatnonzero(m.geom_bodyid == m.body(f"{PREFIX}d{k}_{c}").id)
                            for k in range(n_slots) for c in distractor_pool(split)}
         self.distractor_geoms = np.concatenate([g for g in self.slot_geoms.values()]) if self.slot_geoms else np.zeros(0, int)
+        self.set_clip_planes()
         self.rest = {c: self._rest_height(self.slot_geoms[(0, c)]) for c in distractor_pool(split)} if n_slots else {}
+
+    def set_clip_planes(self, near: float = NEAR_CLIP, far: float = FAR_CLIP) -> None:
+        """Clip planes in metres (MuJoCo scales them by the model extent, which the far parked slots inflate)."""
+        extent = float(self.model.stat.extent)
+        self.model.vis.map.znear, self.model.vis.map.zfar = near / extent, far / extent
 
     def _geoms(self, names: tuple[str, ...]) -> list[int]:
         m, out = self.model, []
