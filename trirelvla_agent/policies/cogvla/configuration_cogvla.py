@@ -15,7 +15,10 @@ class CogVLAConfig(BaselineConfig):
     """CogVLA: FiLM-routed aggregation tokens, in-LLM pruning after `prune_layer`, parallel action slots."""
 
     agent_name: ClassVar[str] = "cogvla"
-    preset_overrides: ClassVar[dict[str, dict[str, Any]]] = {"tiny": {}, "small": {"n_agg_tokens": 32, "prune_layer": 2}}
+    preset_overrides: ClassVar[dict[str, dict[str, Any]]] = {
+        "tiny": {},
+        "small": {"n_agg_tokens": 32, "prune_layer": 2},
+    }
     int_fields: ClassVar[tuple[str, ...]] = ("n_agg_tokens", "prune_layer")
 
     n_agg_tokens: int = 16

@@ -47,7 +47,9 @@ class ConditionalUnet1D(nn.Module):
     ) -> None:
         super().__init__()
         self.step_dim = step_dim
-        self.step_encoder = nn.Sequential(nn.Linear(step_dim, 4 * step_dim), nn.Mish(), nn.Linear(4 * step_dim, step_dim))
+        self.step_encoder = nn.Sequential(
+            nn.Linear(step_dim, 4 * step_dim), nn.Mish(), nn.Linear(4 * step_dim, step_dim)
+        )
         c = cond_dim + step_dim
         dims = [action_dim, *down_dims]
         pairs = list(zip(dims[:-1], dims[1:]))
@@ -66,7 +68,9 @@ class ConditionalUnet1D(nn.Module):
                 ConditionalResidualBlock1D(co * 2, ci, c, k, groups), ConditionalResidualBlock1D(ci, ci, c, k, groups),
                 nn.ConvTranspose1d(ci, ci, 4, 2, 1),
             ]))  # fmt: skip
-        self.final = nn.Sequential(Conv1dBlock(down_dims[0], down_dims[0], k, groups), nn.Conv1d(down_dims[0], action_dim, 1))
+        self.final = nn.Sequential(
+            Conv1dBlock(down_dims[0], down_dims[0], k, groups), nn.Conv1d(down_dims[0], action_dim, 1)
+        )
 
     def forward(self, x: torch.Tensor, t: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
         c = torch.cat([self.step_encoder(timestep_embedding(t, self.step_dim)), cond], dim=-1)  # (B, C + S)
@@ -95,7 +99,9 @@ class SpatialSoftmax(nn.Module):
         f = self.kp(x)  # (N, k, H, W)
         N, k, H, W = f.shape
         p = F.softmax(f.flatten(2), dim=-1)  # (N, k, H*W)
-        ys, xs = torch.meshgrid(torch.linspace(-1, 1, H, device=x.device), torch.linspace(-1, 1, W, device=x.device), indexing="ij")
+        ys, xs = torch.meshgrid(
+            torch.linspace(-1, 1, H, device=x.device), torch.linspace(-1, 1, W, device=x.device), indexing="ij"
+        )
         grid = torch.stack([xs.flatten(), ys.flatten()], dim=-1)  # (H*W, 2)
         return (p @ grid).flatten(1)  # (N, 2k)
 

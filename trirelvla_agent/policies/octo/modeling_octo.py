@@ -92,8 +92,12 @@ class OctoPolicy(BaselinePolicy):
         for t in range(c.obs_horizon):
             kinds += [OBS] * (self.per_frame - c.n_readouts) + [READOUT] * c.n_readouts
             frames += [t] * self.per_frame
-        self.register_buffer("attn_mask", block_causal_mask(torch.tensor(kinds), torch.tensor(frames)), persistent=False)
-        layer = nn.TransformerEncoderLayer(d, c.heads, 4 * d, dropout=0.0, activation="gelu", batch_first=True, norm_first=True)
+        self.register_buffer(
+            "attn_mask", block_causal_mask(torch.tensor(kinds), torch.tensor(frames)), persistent=False
+        )
+        layer = nn.TransformerEncoderLayer(
+            d, c.heads, 4 * d, dropout=0.0, activation="gelu", batch_first=True, norm_first=True
+        )
         self.transformer = nn.TransformerEncoder(layer, c.layers, enable_nested_tensor=False)
         self.norm = nn.LayerNorm(d)
         self.head = DiffusionHead(c.chunk_size * c.action_dim, d * c.n_readouts, c.head_dim, c.head_blocks)
@@ -136,6 +140,9 @@ class OctoPolicy(BaselinePolicy):
         cond = self.readout(b)
         B, c = cond.shape[0], self.config
         x = self.schedule.ddpm_sample(
-            lambda x, t: self.head(x, t, cond), (B, c.chunk_size * c.action_dim), self.noise_generator(cond.device), cond.device
+            lambda x, t: self.head(x, t, cond),
+            (B, c.chunk_size * c.action_dim),
+            self.noise_generator(cond.device),
+            cond.device,
         )
         return x.view(B, c.chunk_size, c.action_dim)

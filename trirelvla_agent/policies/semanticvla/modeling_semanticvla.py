@@ -73,7 +73,9 @@ class SemanticVLAPolicy(BaselinePolicy):
         geo = self.geo_proj(geo + q)  # (B, M, D)
         prop = self.proprio_proj(b["proprio_norm"][:, -1]).unsqueeze(1)  # (B, 1, D)
         h = torch.cat([text, kept, geo, prop], dim=1)
-        valid = torch.cat([b["attention_mask"], b["attention_mask"].new_ones(h.shape[0], h.shape[1] - text.shape[1])], 1)
+        valid = torch.cat(
+            [b["attention_mask"], b["attention_mask"].new_ones(h.shape[0], h.shape[1] - text.shape[1])], 1
+        )
         return {"h": h, "valid": valid, "idx": idx, "scores": scores}
 
     def _predict(self, b: dict[str, torch.Tensor]) -> torch.Tensor:
