@@ -41,7 +41,7 @@ def test_resume_continues_where_it_stopped(demo_file, tmp_path):
     args = ["--data", demo_file, "--stage", "2", *COMMON]
     main([*args, "--steps", "3", "--output-dir", str(a)])
     main([*args, "--steps", "3", "--output-dir", str(b)])
-    for p in ("step_3", "final"):  # interrupt b after step 2
+    for p in ("final",):  # interrupt b after step 2 (its step_2 checkpoint is the latest)
         for f in (b / "stage2" / p).iterdir():
             f.unlink()
         (b / "stage2" / p).rmdir()

@@ -22,6 +22,7 @@ from torch.utils.data import DataLoader, Dataset, Sampler
 from tqdm.auto import tqdm
 
 from trirelvla_agent.train.checkpoint import (
+    STATE_FILE,
     latest_checkpoint,
     load_policy_weights,
     load_training_state,
@@ -107,7 +108,7 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
     torch.manual_seed(cfg.seed + rank)
     stage_dir = Path(cfg.output_dir) / (f"stage{cfg.stage}" if cfg.stage is not None else "train")
     final = stage_dir / "final"
-    if cfg.resume and (final / STATE_NAME).is_file():
+    if cfg.resume and (final / STATE_FILE).is_file():
         logger.info("stage %s already finished in %s", cfg.stage, final)
         if cfg.stage is not None and hasattr(policy, "set_stage"):
             policy.set_stage(cfg.stage)
@@ -158,7 +159,7 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
                 logger.info("stage %s step %d %s", cfg.stage, step, " ".join(f"{k}={v:.4g}" for k, v in logs.items()))
                 with metrics_path.open("a") as f:
                     f.write(json.dumps({"step": step, "stage": cfg.stage, **logs}) + "\n")
-            if step % cfg.save_every == 0 or step == cfg.steps:
+            if step % cfg.save_every == 0 and step < cfg.steps:  # the last step is saved as final/
                 _save(stage_dir / f"step_{step}", policy, opt, step, cfg, rank, world)
             if step >= cfg.steps:
                 break
@@ -166,9 +167,6 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
     bar.close()
     _save(final, policy, opt, step, cfg, rank, world)
     return final
-
-
-STATE_NAME = "trainer_state.json"
 
 
 def _save(
