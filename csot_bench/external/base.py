@@ -255,9 +255,37 @@ class ExternalSceneEnv(gym.Env):
         mujoco.mj_setState(m, d, state, spec)
         mujoco.mj_forward(m, d)
 
+    def _native_snapshot(self) -> dict:
+        """Native bookkeeping beyond the physics state that a pickle must carry (subclasses extend)."""
+        return {"native_obs": self._native_obs}
+
+    def _native_restore(self, snap: dict) -> None:
+        self._native_obs = snap["native_obs"]
+
     def __getstate__(self):
-        raise TypeError(f"{type(self).__name__} wraps a native {self.SUITE} env and is not picklable; "
-                        "make it from its id and kwargs, and rebuild an episode with reset(options={'episode': spec})")
+        snapshot = None
+        if self.episode is not None:
+            snapshot = {"episode": self.episode.to_dict(), "t": self._t, "native": self._native_snapshot(),
+                        "integration": self.get_state(mujoco.mjtState.mjSTATE_INTEGRATION),
+                        "warmstart": self.get_state(mujoco.mjtState.mjSTATE_WARMSTART)}
+        rng = self._np_random.bit_generator.state if self._np_random is not None else None
+        return {"kwargs": self._kwargs, "snapshot": snapshot, "rng": rng}
+
+    def __setstate__(self, state):
+        self.__init__(**state["kwargs"])
+        if state["rng"] is not None:
+            self._np_random = np.random.Generator(np.random.PCG64())
+            self._np_random.bit_generator.state = state["rng"]
+        snap = state["snapshot"]
+        if snap is not None:
+            rng = self._np_random
+            self.reset(options={"episode": snap["episode"]})
+            self._np_random = rng
+            self.set_state(snap["integration"], mujoco.mjtState.mjSTATE_INTEGRATION)
+            m, d = self.native.model, self.native.data
+            mujoco.mj_setState(m, d, snap["warmstart"], mujoco.mjtState.mjSTATE_WARMSTART)  # mj_forward overwrote it
+            self._native_restore(snap["native"])
+            self._t = snap["t"]
 
     def close(self):
         if self._renderer is not None:

@@ -170,6 +170,17 @@ class MetaWorldSceneEnv(ExternalSceneEnv):
         env._last_rand_vec = None
         self._native_obs, _ = env.reset()
 
+    def _native_snapshot(self) -> dict:
+        env = self.native.env
+        return {**super()._native_snapshot(), "curr_path_length": env.curr_path_length,
+                "prev_obs": np.copy(env._prev_obs),
+                "last_stable_obs": None if env._last_stable_obs is None else np.copy(env._last_stable_obs)}
+
+    def _native_restore(self, snap: dict) -> None:
+        super()._native_restore(snap)
+        env = self.native.env
+        env.curr_path_length, env._prev_obs, env._last_stable_obs = snap["curr_path_length"], snap["prev_obs"], snap["last_stable_obs"]
+
     def _native_step(self, native: NativeTask, action: np.ndarray) -> bool:
         self._native_obs, _, _, _, info = native.env.step(action)
         return bool(info["success"] > 0)

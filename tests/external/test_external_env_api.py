@@ -126,3 +126,17 @@ def test_native_action_space_and_bad_actions(env_id):
     with pytest.raises(ValueError, match="non-finite"):
         env.step(np.array([0, np.nan, 0, 0], np.float32))
     env.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_pickle_mid_episode_continues_identically(env_id):
+    import pickle
+
+    env = gym.make(env_id, split="test", level=2, obs_mode="rgb", task=ONE_TASK[env_id]).unwrapped
+    _rollout(env, 4, steps=6)
+    clone = pickle.loads(pickle.dumps(env))
+    rng = np.random.default_rng(7)
+    for _ in range(6):
+        action = rng.uniform(-1, 1, 4).astype(np.float32)
+        assert data_equivalence(env.step(action), clone.step(action), exact=True)
+    env.close(), clone.close()
