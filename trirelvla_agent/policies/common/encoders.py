@@ -58,7 +58,7 @@ class PatchEncoder(nn.Module):
 
     def encode(self, images: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
         B, V = images.shape[:2]
-        x = images.flatten(0, 1)  # (B*V, 3, H, W)
+        x = images.flatten(0, 1).contiguous()  # (B*V, 3, H, W); conv backward crashed on strided input
         s_in = _resize(x, self.siglip.config.image_size)
         f_sem = self.siglip(pixel_values=(s_in - self.sem_mean) / self.sem_std).last_hidden_state  # (B*V, P, Ds)
         f_sem = (f_sem + self.view_embed[:, : self.d_sem].repeat(B, 1).unsqueeze(1)).reshape(B, -1, self.d_sem)

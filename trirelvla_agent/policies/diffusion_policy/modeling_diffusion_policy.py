@@ -47,7 +47,10 @@ class DiffusionNets(nn.Module):
         """Global condition (B, To * (V * F + P) + d_lang)."""
         images = b["images"]  # (B, To, V, 3, H, W)
         B, To = images.shape[:2]
-        feats = [enc(images[:, :, v].flatten(0, 1)).reshape(B, To, -1) for v, enc in enumerate(self.image_encoders)]
+        feats = [  # contiguous: conv backward segfaulted on the strided slice (torch 2.13 CPU)
+            enc(images[:, :, v].flatten(0, 1).contiguous()).reshape(B, To, -1)
+            for v, enc in enumerate(self.image_encoders)
+        ]
         obs = torch.cat([*feats, b["proprio_norm"]], dim=-1).flatten(1)  # (B, To * (V*F + P))
         lang = masked_mean(self.text(b["input_ids"]), b["attention_mask"])  # (B, d_lang)
         return torch.cat([obs, lang], dim=-1)

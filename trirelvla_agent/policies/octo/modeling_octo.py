@@ -110,7 +110,7 @@ class OctoPolicy(BaselinePolicy):
         B, To = images.shape[:2]
         frames = []
         for t in range(To):
-            toks = [stem(images[:, t, v]) for v, stem in enumerate(self.stems)]  # V x (B, P, d)
+            toks = [stem(images[:, t, v].contiguous()) for v, stem in enumerate(self.stems)]  # V x (B, P, d)
             if self.proprio is not None:
                 toks.append(self.proprio(b["proprio_norm"][:, t]).unsqueeze(1))  # (B, 1, d)
             toks.append(self.readouts.unsqueeze(0).expand(B, -1, -1))  # (B, R, d)

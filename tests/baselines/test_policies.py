@@ -1,0 +1,75 @@
+"""Every image baseline builds, trains two steps through the generic trainer, round-trips through
+save/load with identical actions, and acts with (7,) actions in [-1, 1]."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from torch.utils.data import default_collate
+
+from tests.agent.fixtures import observation
+from tests.baselines.conftest import IMAGE_AGENTS, micro_config
+from trirelvla_agent.registry import get_agent
+from trirelvla_agent.train.trainer import TrainConfig, train_stage
+
+
+@pytest.mark.parametrize("name", IMAGE_AGENTS)
+def test_two_train_steps_save_load_and_act(name, make_policy, tmp_path, tokenizer):
+    policy, ds = make_policy(name)
+    before = {k: v.clone() for k, v in policy.state_dict().items()}
+    final = train_stage(policy, ds, TrainConfig(output_dir=str(tmp_path), steps=2, batch_size=2, lr=1e-3, log_every=1))
+    rows = [json.loads(x) for x in (tmp_path / "train" / "metrics.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows] == [1, 2] and all(np.isfinite(r["loss"]) for r in rows)
+    changed = [k for k, v in policy.state_dict().items() if not torch.equal(v, before[k])]
+    assert changed, "two optimizer steps changed no weight"
+    assert json.loads((final / "config.json").read_text())["type"] == name
+
+    policy.eval()
+    loaded = get_agent(name).policy_cls.from_pretrained(final, tokenizer=tokenizer)
+    for k, v in policy.state_dict().items():
+        assert torch.equal(v, loaded.state_dict()[k]), k
+    obs = observation()
+    policy.reset()
+    loaded.reset()
+    steps = policy.config.n_action_steps + 1  # crosses a re-plan
+    a = np.stack([policy.select_action(obs) for _ in range(steps)])
+    b = np.stack([loaded.select_action(obs) for _ in range(steps)])
+    np.testing.assert_array_equal(a, b)
+    assert a.shape == (steps, 7) and a.dtype == np.float32
+    assert np.isfinite(a).all() and np.abs(a).max() <= 1.0
+
+    batch = default_collate([ds[i] for i in (0, 7)])
+    chunk = loaded.predict_action_chunk(batch)
+    assert chunk.shape == (2, policy.config.chunk_size, 7) and float(chunk.abs().max()) <= 1.0
+
+
+@pytest.mark.parametrize("name", IMAGE_AGENTS)
+def test_config_validation_names_the_bad_value(name):
+    with pytest.raises(ValueError, match="chunk_size"):
+        micro_config(name, chunk_size=0)
+    cls = get_agent(name).config_cls
+    with pytest.raises(ValueError, match="huge"):
+        cls.from_preset("huge")
+    with pytest.raises(ValueError, match="n_action_steps=9"):
+        micro_config(name, chunk_size=8, n_action_steps=9)
+    cfg = micro_config(name)
+    assert cls.from_dict(json.loads(cfg.to_json())) == cfg  # config.json round trip
+
+
+@pytest.mark.parametrize("name", IMAGE_AGENTS)
+def test_missing_camera_is_named(name, make_policy):
+    policy, _ = make_policy(name)
+    obs = observation()
+    obs.pop(f"{policy.config.cameras[0]}_rgb")
+    with pytest.raises(ValueError, match=f"{policy.config.cameras[0]}_rgb"):
+        policy.eval().select_action(obs)
+
+
+def test_wrong_checkpoint_type_is_refused(make_policy, tmp_path, tokenizer):
+    policy, _ = make_policy("openvla-oft")
+    policy.save_pretrained(tmp_path / "oft")
+    with pytest.raises(ValueError, match="openvla-oft"):
+        get_agent("cogvla").policy_cls.from_pretrained(tmp_path / "oft", tokenizer=tokenizer)

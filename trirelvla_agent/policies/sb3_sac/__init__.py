@@ -1,0 +1,1 @@
+"""SAC (stable-baselines3) on the privileged state observation of one task."""
