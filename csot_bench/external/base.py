@@ -28,6 +28,16 @@ CAMERAS = ("agentview", "wrist")
 INSTRUCTION_CHARSET = string.ascii_lowercase + string.digits + " -,.'"
 
 
+def require(module: str):
+    """Import an optional dependency of the external suites, or say how to install it."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise ImportError(f"{module} is needed by the external suites: pip install 'csot-bench[external]' ({exc})") from exc
+
+
 def _choice(name: str, value, valid) -> None:
     if value not in valid:
         raise ValueError(f"unknown {name} {value!r}; valid values: {list(valid)}")

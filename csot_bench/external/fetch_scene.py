@@ -46,7 +46,7 @@ import mujoco
 import numpy as np
 
 from csot_bench import labels
-from csot_bench.external.base import ExternalSceneEnv, NativeTask
+from csot_bench.external.base import ExternalSceneEnv, NativeTask, require
 from csot_bench.external.scene_factors import PREFIX, SceneHandles, SceneLayout, add_scene_elements
 
 TASK_CLASSES = {
@@ -107,10 +107,8 @@ class FetchSceneEnv(ExternalSceneEnv):
     action_dim = 4
 
     def _build_native(self, task: str) -> NativeTask:
-        import importlib
-
         module, cls_name = TASK_CLASSES[task]
-        cls = getattr(importlib.import_module(module), cls_name)
+        cls = getattr(require(module), cls_name)
         layout, split, n_slots, size = _layout(task), self.split, self.n_slots, self.image_size
 
         def _initialize_simulation(native):  # the native method, on a model with the CSOT elements added

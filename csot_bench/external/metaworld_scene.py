@@ -46,7 +46,7 @@ import mujoco
 import numpy as np
 
 from csot_bench import labels
-from csot_bench.external.base import ExternalSceneEnv, NativeTask
+from csot_bench.external.base import ExternalSceneEnv, NativeTask, require
 from csot_bench.external.scene_factors import PREFIX, SceneHandles, SceneLayout, add_scene_elements
 
 DEFAULT_TASKS = ("reach-v3", "push-v3", "pick-place-v3", "door-open-v3", "drawer-open-v3", "drawer-close-v3",
@@ -77,9 +77,7 @@ LAYOUT = SceneLayout(
 
 
 def metaworld_tasks() -> tuple[str, ...]:
-    from metaworld.env_dict import ENV_CLS_MAP
-
-    return tuple(ENV_CLS_MAP)
+    return tuple(require("metaworld.env_dict").ENV_CLS_MAP)
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> set[int]:
