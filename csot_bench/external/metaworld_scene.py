@@ -125,6 +125,7 @@ def metaworld_geom_labels(model: mujoco.MjModel, task: str) -> np.ndarray:
 class MetaWorldSceneEnv(ExternalSceneEnv):
     """Meta-World v3 under the CSOT Scene axis; see the module docstring for spaces, factors and success."""
 
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 80}
     SUITE = "metaworld-scene"
     DEFAULT_TASKS = DEFAULT_TASKS
     PROPRIO_DIM = 4
