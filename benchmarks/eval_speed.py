@@ -2,13 +2,16 @@
 time spent in the agent.
 
     python benchmarks/eval_speed.py                      # random agent, no rendering (as the first rows)
-    python benchmarks/eval_speed.py --obs-mode rgb       # random agent on rendered images (an image agent's cost)
+    python benchmarks/eval_speed.py --obs-mode rgb       # random agent on rendered 128 px images (an image agent's cost)
     python benchmarks/eval_speed.py --agent scripted --episodes 4
 
-Both runs play the same episodes (the first N of every task-suite list by default) through `run_eval`, into
-fresh temporary directories. Episodes per hour = episodes / wall time of the whole run (worker start-up
-included). The agent share = time inside `agent.act` / time of the episodes (from the results records). The
-machine's load average is printed with each run: other jobs on the same cores lower the 2-process ratio.
+Both settings play the same episodes (the first N of every task-suite list by default) through `run_eval`, into
+fresh temporary directories, alternating 1, 2, 1, 2, ... `--repeats` times; the best run of each is reported
+(the least disturbed by other jobs). Episodes per hour = episodes / wall time of the whole run, worker start-up
+included. Busy = summed episode time / wall time: how many workers the harness kept playing on average (2.0
+is the most 2 processes can give; below it, start-up or the parent is the bottleneck). Agent share = time inside `agent.act` / time of the episodes. CPU s/episode comes from the workers'
+own process time, so it shows the per-episode cost even when other jobs share the cores; the load average of
+each best run is printed because other jobs on the same cores lower the 2-process ratio.
 """
 
 from __future__ import annotations
@@ -36,10 +39,12 @@ def measure(args, num_envs: int) -> dict:
         wall = time.perf_counter() - t0
     steps = sum(r["steps"] for r in records)
     episode_time = sum(r["wall_time_s"] for r in records)
-    agent_time = sum(r["agent_time_s"] for r in records)
     return {"processes": num_envs, "episodes": len(records), "steps": steps, "wall_s": wall,
             "episodes_per_hour": 3600 * len(records) / wall, "steps_per_s": steps / wall,
-            "agent_share": agent_time / episode_time, "load_before": load0, "load_after": os.getloadavg()[0]}
+            "agent_share": sum(r["agent_time_s"] for r in records) / episode_time,
+            "cpu_per_episode": sum(r["cpu_time_s"] for r in records) / len(records),
+            "busy": episode_time / wall,
+            "load": (load0 + os.getloadavg()[0]) / 2}
 
 
 def main() -> None:
@@ -48,19 +53,28 @@ def main() -> None:
     p.add_argument("--obs-mode", default="state", choices=["state", "rgb", "rgbd"], help="random agent only")
     p.add_argument("--suite", default="task")
     p.add_argument("--split", default="all")
-    p.add_argument("--episodes", type=int, default=6, help="first N of each list")
+    p.add_argument("--episodes", type=int, default=10, help="first N of each list")
     p.add_argument("--image-size", type=int, default=128)
+    p.add_argument("--repeats", type=int, default=2)
     args = p.parse_args()
-    rows = [measure(args, 1), measure(args, 2)]
+    runs = {1: [], 2: []}
+    for _ in range(args.repeats):
+        for k in (1, 2):
+            runs[k].append(measure(args, k))
+    best = [max(runs[k], key=lambda r: r["episodes_per_hour"]) for k in (1, 2)]
     print(f"agent {args.agent} (obs {args.obs_mode}), suite {args.suite}/{args.split}, first {args.episodes} per list, "
-          f"{os.cpu_count()} CPUs")
+          f"{os.cpu_count()} CPUs, best of {args.repeats}")
     print(f"{'processes':>9s} {'episodes':>8s} {'steps':>6s} {'wall s':>7s} {'episodes/h':>10s} {'steps/s':>8s} "
-          f"{'agent share':>11s} {'load avg':>10s}")
-    for r in rows:
+          f"{'CPU s/ep':>8s} {'busy':>5s} {'agent share':>11s} {'load avg':>8s}")
+    for r in best:
         print(f"{r['processes']:9d} {r['episodes']:8d} {r['steps']:6d} {r['wall_s']:7.1f} {r['episodes_per_hour']:10.0f} "
-              f"{r['steps_per_s']:8.0f} {100 * r['agent_share']:10.2f}% {r['load_before']:4.1f}->{r['load_after']:<4.1f}")
-    print(f"2-process / 1-process episodes per hour: {rows[1]['episodes_per_hour'] / rows[0]['episodes_per_hour']:.2f}x "
+              f"{r['steps_per_s']:8.0f} {r['cpu_per_episode']:8.3f} {r['busy']:5.2f} {100 * r['agent_share']:10.2f}% {r['load']:8.1f}")
+    print(f"2-process / 1-process episodes per hour: {best[1]['episodes_per_hour'] / best[0]['episodes_per_hour']:.2f}x "
           f"(goal >= 1.7x)")
+    est = (best[1]["busy"] / best[1]["cpu_per_episode"]) / (best[0]["busy"] / best[0]["cpu_per_episode"])
+    print(f"estimated ratio with a free core per worker (busy x episodes per CPU-second): {est:.2f}x")
+    print("all runs (episodes/h): " + "; ".join(f"{k} proc: " + ", ".join(f"{r['episodes_per_hour']:.0f}" for r in runs[k])
+                                               for k in (1, 2)))
 
 
 if __name__ == "__main__":

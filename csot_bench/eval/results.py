@@ -15,7 +15,7 @@ log = logging.getLogger(__name__)
 
 RESULTS_FILE = "results.jsonl"
 CONFIG_FILE = "config.json"
-TIMING_FIELDS = ("wall_time_s", "agent_time_s", "traceback")
+TIMING_FIELDS = ("wall_time_s", "agent_time_s", "cpu_time_s", "traceback")
 """Fields that vary between identical runs (ignored when comparing runs)."""
 
 

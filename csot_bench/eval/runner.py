@@ -137,9 +137,12 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
 
 def _run_pool(cfg: EvalConfig, todo: list[EpisodeRef], finish) -> None:
     method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
+    ctx = mp.get_context(method)
+    if method == "forkserver":  # workers fork from a server that has imported mujoco, gymnasium and the harness
+        ctx.set_forkserver_preload(["csot_bench.eval.worker"])
     workers = min(cfg.num_envs, len(todo))
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method),
-                                  initializer=init_worker, initargs=(cfg.to_dict(),))
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                  initializer=init_worker, initargs=(cfg.to_dict(), os.getpid()))
     try:
         futures = {pool.submit(run_in_worker, ref, video_path(cfg, ref)): ref for ref in todo}
         for fut in cf.as_completed(futures):

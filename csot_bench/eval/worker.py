@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
 import time
 import traceback
 import zlib
@@ -74,7 +75,7 @@ class EpisodeRunner:
             "seed": self.cfg.seed, "success": False, "steps": 0, "max_steps": spec.max_steps, "error": None,
         }
         frames: list[np.ndarray] = []
-        t_start = time.perf_counter()
+        t_start, cpu_start = time.perf_counter(), time.process_time()
         agent_time = 0.0
         info: dict[str, Any] = {}
         stage = "env.reset"
@@ -111,6 +112,7 @@ class EpisodeRunner:
             if stage.startswith("env"):
                 self.close()  # rebuild the env for the next episode
         record["wall_time_s"] = time.perf_counter() - t_start
+        record["cpu_time_s"] = time.process_time() - cpu_start
         record["agent_time_s"] = agent_time
         if video_path is not None and frames:
             from csot_bench.eval.video import write_video
@@ -144,10 +146,25 @@ def _frame(env, obs: Any) -> np.ndarray:
 _RUNNER: EpisodeRunner | None = None
 
 
-def init_worker(cfg_dict: dict[str, Any]) -> None:
+def init_worker(cfg_dict: dict[str, Any], parent_pid: int | None = None) -> None:
     global _RUNNER
     os.environ.setdefault("MUJOCO_GL", "egl")
+    if parent_pid is not None:
+        threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
     _RUNNER = EpisodeRunner(EvalConfig.from_dict(cfg_dict))
+
+
+def _exit_with_parent(pid: int, period_s: float = 1.0) -> None:
+    """End this worker once the evaluating process is gone (a kill -9 of it would otherwise leave workers idle
+    forever: a forkserver child's parent is the server, and the pool's queues never report EOF)."""
+    while True:
+        time.sleep(period_s)
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            os._exit(1)
+        except PermissionError:  # a reused pid of another user: the parent is gone
+            os._exit(1)
 
 
 def run_in_worker(ref: EpisodeRef, video_path: str | None) -> dict[str, Any]:

@@ -8,7 +8,7 @@ import signal
 import time
 
 import pytest
-from eval_helpers import by_id, csot_eval, small_config
+from eval_helpers import by_id, csot_eval, marked_pids, small_config
 
 from csot_bench.eval.results import read_results
 from csot_bench.eval.runner import ConfigMismatchError, run_eval
@@ -40,7 +40,8 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path, whole_run):
     out = str(tmp_path / "killed")
     args = ["--agent", "random", "--suite", "task", "--split", "all", "--episodes", "3", "--seed", "3",
             "--num-envs", "2", "--out", out, "--no-progress", "--no-plots"]
-    proc = csot_eval(args)
+    mark = str(tmp_path)
+    proc = csot_eval(args, mark)
     results = os.path.join(out, "results.jsonl")
     deadline = time.time() + 240
     while time.time() < deadline and proc.poll() is None:
@@ -48,8 +49,12 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path, whole_run):
             break
         time.sleep(0.05)
     assert proc.poll() is None, "the run finished before it could be killed: " + proc.stdout.read()
-    os.kill(proc.pid, signal.SIGKILL)  # the parent; its workers exit when their pipe closes
+    os.kill(proc.pid, signal.SIGKILL)  # the parent only: its workers must notice and exit by themselves
     proc.wait()
+    deadline = time.time() + 30
+    while marked_pids(mark) and time.time() < deadline:
+        time.sleep(0.2)
+    assert not marked_pids(mark), "worker processes outlived the killed csot-eval"
     partial = read_results(results)
     assert 2 <= len(partial) < len(whole)
     resumed = csot_eval(args)
