@@ -23,7 +23,7 @@ SUBSTEPS = int(round(1.0 / (CONTROL_HZ * TIMESTEP)))
 ROBOT_BASE = np.array([-0.56, 0.0, 0.0])
 TABLE_HALF = (0.45, 0.6, 0.4)
 FLOOR_Z = -0.8
-CAMERA_LOOKAT = np.array([-0.08, 0.0, 0.02])
+CAMERA_LOOKAT = np.array([-0.04, 0.0, 0.0])
 CAMERA_FOVY = 50.0
 SIDEVIEW_POS = np.array([-0.05, 0.95, 0.55])
 MAX_OBJECTS = 8
@@ -63,7 +63,7 @@ class SceneModel:
         world = spec.worldbody
         G = mujoco.mjtGeom
         first = {s: self.texture_materials[(s, pools.TEXTURES[s]["train"][0])] for s in pools.TEXTURES}
-        world.add_geom(name="floor", type=G.mjGEOM_PLANE, size=[3, 3, 0.05], pos=[0, 0, FLOOR_Z], material=first["floor"])
+        world.add_geom(name="floor", type=G.mjGEOM_PLANE, size=[3, 3, 3.0], pos=[0, 0, FLOOR_Z], material=first["floor"])
         world.add_geom(name="wall", type=G.mjGEOM_BOX, size=[0.02, 3, 1.5], pos=[-1.5, 0, FLOOR_Z + 1.5], material=first["wall"])
         world.add_geom(name="side_wall", type=G.mjGEOM_BOX, size=[3, 0.02, 1.5], pos=[0, -2.0, FLOOR_Z + 1.5], material=first["wall"])
         table = world.add_geom(name="table", type=G.mjGEOM_BOX, size=list(TABLE_HALF), pos=[0, 0, -TABLE_HALF[2]], material=first["table"])
