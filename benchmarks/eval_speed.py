@@ -30,21 +30,35 @@ from csot_bench.eval.runner import run_eval  # noqa: E402
 def measure(args, num_envs: int) -> dict:
     with tempfile.TemporaryDirectory() as out:
         kwargs = {"obs_mode": args.obs_mode} if args.agent == "random" and args.obs_mode != "state" else {}
-        cfg = EvalConfig(agent=args.agent, agent_kwargs=kwargs, suite=args.suite, split=args.split,
-                         episodes=args.episodes, num_envs=num_envs, out=out, progress=False,
-                         image_size=args.image_size)
+        cfg = EvalConfig(
+            agent=args.agent,
+            agent_kwargs=kwargs,
+            suite=args.suite,
+            split=args.split,
+            episodes=args.episodes,
+            num_envs=num_envs,
+            out=out,
+            progress=False,
+            image_size=args.image_size,
+        )
         load0 = os.getloadavg()[0]
         t0 = time.perf_counter()
         records = run_eval(cfg)
         wall = time.perf_counter() - t0
     steps = sum(r["steps"] for r in records)
     episode_time = sum(r["wall_time_s"] for r in records)
-    return {"processes": num_envs, "episodes": len(records), "steps": steps, "wall_s": wall,
-            "episodes_per_hour": 3600 * len(records) / wall, "steps_per_s": steps / wall,
-            "agent_share": sum(r["agent_time_s"] for r in records) / episode_time,
-            "cpu_per_episode": sum(r["cpu_time_s"] for r in records) / len(records),
-            "busy": episode_time / wall,
-            "load": (load0 + os.getloadavg()[0]) / 2}
+    return {
+        "processes": num_envs,
+        "episodes": len(records),
+        "steps": steps,
+        "wall_s": wall,
+        "episodes_per_hour": 3600 * len(records) / wall,
+        "steps_per_s": steps / wall,
+        "agent_share": sum(r["agent_time_s"] for r in records) / episode_time,
+        "cpu_per_episode": sum(r["cpu_time_s"] for r in records) / len(records),
+        "busy": episode_time / wall,
+        "load": (load0 + os.getloadavg()[0]) / 2,
+    }
 
 
 def main() -> None:
@@ -62,19 +76,29 @@ def main() -> None:
         for k in (1, 2):
             runs[k].append(measure(args, k))
     best = [max(runs[k], key=lambda r: r["episodes_per_hour"]) for k in (1, 2)]
-    print(f"agent {args.agent} (obs {args.obs_mode}), suite {args.suite}/{args.split}, first {args.episodes} per list, "
-          f"{os.cpu_count()} CPUs, best of {args.repeats}")
-    print(f"{'processes':>9s} {'episodes':>8s} {'steps':>6s} {'wall s':>7s} {'episodes/h':>10s} {'steps/s':>8s} "
-          f"{'CPU s/ep':>8s} {'busy':>5s} {'agent share':>11s} {'load avg':>8s}")
+    print(
+        f"agent {args.agent} (obs {args.obs_mode}), suite {args.suite}/{args.split}, first {args.episodes} per list, "
+        f"{os.cpu_count()} CPUs, best of {args.repeats}"
+    )
+    print(
+        f"{'processes':>9s} {'episodes':>8s} {'steps':>6s} {'wall s':>7s} {'episodes/h':>10s} {'steps/s':>8s} "
+        f"{'CPU s/ep':>8s} {'busy':>5s} {'agent share':>11s} {'load avg':>8s}"
+    )
     for r in best:
-        print(f"{r['processes']:9d} {r['episodes']:8d} {r['steps']:6d} {r['wall_s']:7.1f} {r['episodes_per_hour']:10.0f} "
-              f"{r['steps_per_s']:8.0f} {r['cpu_per_episode']:8.3f} {r['busy']:5.2f} {100 * r['agent_share']:10.2f}% {r['load']:8.1f}")
-    print(f"2-process / 1-process episodes per hour: {best[1]['episodes_per_hour'] / best[0]['episodes_per_hour']:.2f}x "
-          f"(goal >= 1.7x)")
+        print(
+            f"{r['processes']:9d} {r['episodes']:8d} {r['steps']:6d} {r['wall_s']:7.1f} {r['episodes_per_hour']:10.0f} "
+            f"{r['steps_per_s']:8.0f} {r['cpu_per_episode']:8.3f} {r['busy']:5.2f} {100 * r['agent_share']:10.2f}% {r['load']:8.1f}"
+        )
+    print(
+        f"2-process / 1-process episodes per hour: {best[1]['episodes_per_hour'] / best[0]['episodes_per_hour']:.2f}x "
+        f"(goal >= 1.7x)"
+    )
     est = (best[1]["busy"] / best[1]["cpu_per_episode"]) / (best[0]["busy"] / best[0]["cpu_per_episode"])
     print(f"estimated ratio with a free core per worker (busy x episodes per CPU-second): {est:.2f}x")
-    print("all runs (episodes/h): " + "; ".join(f"{k} proc: " + ", ".join(f"{r['episodes_per_hour']:.0f}" for r in runs[k])
-                                               for k in (1, 2)))
+    print(
+        "all runs (episodes/h): "
+        + "; ".join(f"{k} proc: " + ", ".join(f"{r['episodes_per_hour']:.0f}" for r in runs[k]) for k in (1, 2))
+    )
 
 
 if __name__ == "__main__":

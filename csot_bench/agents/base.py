@@ -55,8 +55,12 @@ class Agent:
 
     def describe(self) -> dict[str, Any]:
         """What results and submissions record about the agent."""
-        return {"name": self.name, "version": str(self.version), "privileged": bool(self.privileged),
-                "obs_mode": self.obs_mode}
+        return {
+            "name": self.name,
+            "version": str(self.version),
+            "privileged": bool(self.privileged),
+            "obs_mode": self.obs_mode,
+        }
 
 
 def check_agent(agent: Any) -> None:

@@ -32,8 +32,9 @@ class RandomAgent(Agent):
         return self.rng.uniform(-1.0, 1.0, size=ACTION_DIM).astype(np.float32)
 
 
-def make_random_agent(checkpoint: str | None = None, seed: int = 0, obs_mode: str = "state",
-                      **kwargs: Any) -> RandomAgent:
+def make_random_agent(
+    checkpoint: str | None = None, seed: int = 0, obs_mode: str = "state", **kwargs: Any
+) -> RandomAgent:
     if kwargs:
         raise ValueError(f"the random agent takes only obs_mode, got {sorted(kwargs)}")
     return RandomAgent(seed, obs_mode)

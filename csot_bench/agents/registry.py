@@ -22,8 +22,10 @@ ENTRY_POINT_GROUP = "csot_bench.agents"
 
 BUILTINS: dict[str, tuple[str, str]] = {
     "random": ("csot_bench.agents.random_agent:make_random_agent", "uniform random actions (lower bound)"),
-    "scripted": ("csot_bench.agents.scripted:make_scripted_agent",
-                 "task experts on simulator state (privileged upper bound)"),
+    "scripted": (
+        "csot_bench.agents.scripted:make_scripted_agent",
+        "task experts on simulator state (privileged upper bound)",
+    ),
 }
 
 
@@ -65,8 +67,10 @@ def make_agent(name: str, checkpoint: str | None = None, **kwargs: Any) -> Agent
         plugins = _plugin_entry_points()
         if name not in plugins:
             known = ", ".join(sorted(list_agents()))
-            raise UnknownAgentError(f"unknown agent {name!r}; known agents: {known} (plugins register under the "
-                                    f"entry-point group {ENTRY_POINT_GROUP!r})")
+            raise UnknownAgentError(
+                f"unknown agent {name!r}; known agents: {known} (plugins register under the "
+                f"entry-point group {ENTRY_POINT_GROUP!r})"
+            )
         try:
             factory = plugins[name].load()
         except Exception as exc:  # an uninstalled optional dependency (torch) is the common case

@@ -39,10 +39,14 @@ def _agent_kwargs(pairs: list[str]) -> dict:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="csot-eval", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="csot-eval", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--agent", help="agent name (see --list-agents)")
     p.add_argument("--checkpoint", help="the agent's weights (directory or file)")
-    p.add_argument("--agent-arg", action="append", default=[], metavar="KEY=VALUE", help="option of the agent's factory")
+    p.add_argument(
+        "--agent-arg", action="append", default=[], metavar="KEY=VALUE", help="option of the agent's factory"
+    )
     p.add_argument("--suite", default="all", choices=SUITE_CHOICES)
     p.add_argument("--split", default="all", choices=SPLIT_CHOICES)
     p.add_argument("--episodes", type=int, help="first N episodes of each list (default: all)")
@@ -71,19 +75,27 @@ def report(summary: dict, out_dir: str, plots: bool) -> None:
     t = summary["by_list"]
     for r in t.itertuples():
         level = f"L{r.level}" if r.split == "test" else "  "
-        print(f"{r.suite:9s} {r.split:5s} {level}  {r.successes:4d}/{r.episodes:<4d} {100 * r.success:5.1f}%  "
-              f"[{100 * r.ci_low:5.1f}, {100 * r.ci_high:5.1f}]")
+        print(
+            f"{r.suite:9s} {r.split:5s} {level}  {r.successes:4d}/{r.episodes:<4d} {100 * r.success:5.1f}%  "
+            f"[{100 * r.ci_low:5.1f}, {100 * r.ci_high:5.1f}]"
+        )
     gaps = summary["gaps"]
     if not gaps.empty:
         print("\ngeneralization gap (train - test), points:")
         for r in gaps.itertuples():
-            print(f"  {r.suite:9s} level {r.level:3s} {100 * r.train_success:5.1f} - {100 * r.test_success:5.1f} = "
-                  f"{100 * r.gap:+6.1f}")
-    print(f"\n{summary['episodes']} episodes, {summary['successes']} successes, {summary['errors']} agent/env errors, "
-          f"{summary['physics_unstable']} physics-unstable; privileged: {str(summary['privileged']).lower()}")
+            print(
+                f"  {r.suite:9s} level {r.level:3s} {100 * r.train_success:5.1f} - {100 * r.test_success:5.1f} = "
+                f"{100 * r.gap:+6.1f}"
+            )
+    print(
+        f"\n{summary['episodes']} episodes, {summary['successes']} successes, {summary['errors']} agent/env errors, "
+        f"{summary['physics_unstable']} physics-unstable; privileged: {str(summary['privileged']).lower()}"
+    )
     if summary["first_step_successes"]:
-        log.warning("successes on the first step (the goal already held at reset; check the episode lists): %s",
-                    summary["first_step_successes"])
+        log.warning(
+            "successes on the first step (the goal already held at reset; check the episode lists): %s",
+            summary["first_step_successes"],
+        )
     print(f"summary: {paths['json']} (+ CSV, table1.txt{', PNG plots' if plots else ''})")
 
 
@@ -122,11 +134,23 @@ def main(argv: list[str] | None = None) -> int:
         print("csot-eval: --agent is required (see --list-agents)", file=sys.stderr)
         return 2
     try:
-        cfg = EvalConfig(agent=args.agent, checkpoint=args.checkpoint, agent_kwargs=_agent_kwargs(args.agent_arg),
-                         suite=args.suite, split=args.split, episodes=args.episodes, seed=args.seed,
-                         shard=parse_shard(args.shard), image_size=args.image_size, cameras=tuple(args.cameras),
-                         num_envs=args.num_envs, video=args.video, video_episodes=args.video_episodes,
-                         out=args.out or os.path.join("eval_out", args.agent), progress=not args.no_progress)
+        cfg = EvalConfig(
+            agent=args.agent,
+            checkpoint=args.checkpoint,
+            agent_kwargs=_agent_kwargs(args.agent_arg),
+            suite=args.suite,
+            split=args.split,
+            episodes=args.episodes,
+            seed=args.seed,
+            shard=parse_shard(args.shard),
+            image_size=args.image_size,
+            cameras=tuple(args.cameras),
+            num_envs=args.num_envs,
+            video=args.video,
+            video_episodes=args.video_episodes,
+            out=args.out or os.path.join("eval_out", args.agent),
+            progress=not args.no_progress,
+        )
         records = run_eval(cfg)
     except (AgentError, ConfigMismatchError, ValueError) as exc:
         print(f"csot-eval: {exc}", file=sys.stderr)

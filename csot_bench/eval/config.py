@@ -92,8 +92,9 @@ class EvalConfig:
         if self.video_episodes < 0:
             raise ValueError(f"video_episodes must be >= 0, got {self.video_episodes!r}")
         if self.episode_list_version != EPISODE_LIST_VERSION:
-            raise ValueError(f"episode_list_version {self.episode_list_version!r} is not this package's "
-                             f"{EPISODE_LIST_VERSION!r}")
+            raise ValueError(
+                f"episode_list_version {self.episode_list_version!r} is not this package's {EPISODE_LIST_VERSION!r}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)

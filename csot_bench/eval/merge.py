@@ -52,8 +52,13 @@ def merge_runs(dirs: list[str], out: str) -> tuple[EvalConfig, list[dict[str, An
             merged[rec["id"]] = rec
     missing = [i for i in order if i not in merged]
     if set(shards) != set(range(n)) or missing:
-        log.warning("merged %d of %d episodes (shards %s of %d): the result is partial", len(merged), len(order),
-                    sorted(shards), n)
+        log.warning(
+            "merged %d of %d episodes (shards %s of %d): the result is partial",
+            len(merged),
+            len(order),
+            sorted(shards),
+            n,
+        )
     records = sorted(merged.values(), key=lambda r: order[r["id"]])
     os.makedirs(out, exist_ok=True)
     if os.path.exists(os.path.join(out, RESULTS_FILE)):

@@ -29,8 +29,15 @@ def plot_axes(summary: dict[str, Any], path: str) -> str:
         rows = [r for s in suites for r in t[(t["suite"] == s) & (t["split"] == split)].itertuples()]
         xs = [x[suites.index(r.suite)] + (j - 0.5) * 0.38 for r in rows]
         if rows:
-            ax.bar(xs, [100 * r.success for r in rows], 0.36, yerr=_err(rows), capsize=3, color=color,
-                   label="fine-tuned (train)" if split == "train" else "unseen (test)")
+            ax.bar(
+                xs,
+                [100 * r.success for r in rows],
+                0.36,
+                yerr=_err(rows),
+                capsize=3,
+                color=color,
+                label="fine-tuned (train)" if split == "train" else "unseen (test)",
+            )
     ax.set_xticks(x, [AXIS_TITLES[s] for s in suites])
     ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)
@@ -49,8 +56,9 @@ def plot_levels(summary: dict[str, Any], path: str) -> str:
     for j, suite in enumerate(s for s in SUITES if s in set(t["suite"])):
         rows = sorted(t[t["suite"] == suite].itertuples(), key=lambda r: r.level)
         lv = np.array([r.level for r in rows]) + (j - 1.5) * 0.06  # side by side, whiskers apart
-        ax.errorbar(lv, [100 * r.success for r in rows], yerr=_err(rows), marker="o", capsize=3,
-                    label=AXIS_TITLES[suite])
+        ax.errorbar(
+            lv, [100 * r.success for r in rows], yerr=_err(rows), marker="o", capsize=3, label=AXIS_TITLES[suite]
+        )
     ax.set_xticks([0, 1, 2, 3], ["train", "L1", "L2", "L3"])
     ax.set_xlabel("shift severity")
     ax.set_ylabel("success (%)")
@@ -63,8 +71,12 @@ def plot_levels(summary: dict[str, Any], path: str) -> str:
     return path
 
 
-KEY_FACTORS = {"scene": "scene.table_texture", "object": "object.category", "task": "task.skill",
-               "compound": "object.category"}
+KEY_FACTORS = {
+    "scene": "scene.table_texture",
+    "object": "object.category",
+    "task": "task.skill",
+    "compound": "object.category",
+}
 """The factor shown per axis in `plot_factors` (the one the axis's test split shifts most visibly)."""
 
 

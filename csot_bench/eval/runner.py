@@ -39,8 +39,11 @@ def checkpoint_hash(path: str | None) -> str | None:
     if os.path.isfile(path):
         files = [(os.path.basename(path), path)]
     else:
-        files = sorted((os.path.relpath(os.path.join(d, f), path), os.path.join(d, f))
-                       for d, _, names in os.walk(path) for f in names)
+        files = sorted(
+            (os.path.relpath(os.path.join(d, f), path), os.path.join(d, f))
+            for d, _, names in os.walk(path)
+            for f in names
+        )
         weights = [x for x in files if x[0].endswith(WEIGHT_SUFFIXES)]
         files = weights or files
     h = hashlib.sha256()
@@ -59,8 +62,10 @@ def prepare_out(cfg: EvalConfig) -> None:
     if os.path.exists(path):
         diffs = cfg.differences(load_config(path))
         if diffs:
-            raise ConfigMismatchError(f"{cfg.out} holds a run with another configuration; use a new --out or the "
-                                      f"same arguments. Differences: " + "; ".join(diffs))
+            raise ConfigMismatchError(
+                f"{cfg.out} holds a run with another configuration; use a new --out or the "
+                f"same arguments. Differences: " + "; ".join(diffs)
+            )
     save_config(cfg, path)
 
 
@@ -106,10 +111,21 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
     results_path = os.path.join(cfg.out, RESULTS_FILE)
     done = {r["id"]: r for r in read_results(results_path, repair=True)}
     todo = [r for r in refs if r.id not in done]
-    log.info("%d episodes selected, %d already done, %d to run with %d process(es)", len(refs),
-             len(refs) - len(todo), len(todo), cfg.num_envs)
-    bar = tqdm(total=len(refs), initial=len(refs) - len(todo), desc=f"csot-eval {cfg.agent}", unit="ep",
-               disable=not cfg.progress, dynamic_ncols=True)
+    log.info(
+        "%d episodes selected, %d already done, %d to run with %d process(es)",
+        len(refs),
+        len(refs) - len(todo),
+        len(todo),
+        cfg.num_envs,
+    )
+    bar = tqdm(
+        total=len(refs),
+        initial=len(refs) - len(todo),
+        desc=f"csot-eval {cfg.agent}",
+        unit="ep",
+        disable=not cfg.progress,
+        dynamic_ncols=True,
+    )
     successes = sum(r["success"] for r in done.values())
     with ResultsWriter(results_path) as writer:
 
@@ -119,8 +135,9 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
             done[rec["id"]] = rec
             successes += bool(rec["success"])
             bar.update(1)
-            bar.set_postfix(success=f"{successes / max(len(done), 1):.1%}", errors=sum(bool(r.get("error"))
-                                                                                     for r in done.values()))
+            bar.set_postfix(
+                success=f"{successes / max(len(done), 1):.1%}", errors=sum(bool(r.get("error")) for r in done.values())
+            )
 
         if cfg.num_envs == 1 or len(todo) <= 1:
             runner = EpisodeRunner(cfg, agent)
@@ -141,8 +158,9 @@ def _run_pool(cfg: EvalConfig, todo: list[EpisodeRef], finish) -> None:
     if method == "forkserver":  # workers fork from a server that has imported mujoco, gymnasium and the harness
         ctx.set_forkserver_preload(["csot_bench.eval.worker"])
     workers = min(cfg.num_envs, len(todo))
-    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                  initializer=init_worker, initargs=(cfg.to_dict(), os.getpid()))
+    pool = cf.ProcessPoolExecutor(
+        max_workers=workers, mp_context=ctx, initializer=init_worker, initargs=(cfg.to_dict(), os.getpid())
+    )
     try:
         futures = {pool.submit(run_in_worker, ref, video_path(cfg, ref)): ref for ref in todo}
         for fut in cf.as_completed(futures):

@@ -29,8 +29,9 @@ def selected_lists(suite: str, split: str) -> list[tuple[str, str, int]]:
     return [x for x in all_lists() if suite in ("all", x[0]) and split in ("all", x[1])]
 
 
-def select_episodes(suite: str, split: str, episodes: int | None = None,
-                    shard: tuple[int, int] = (0, 1)) -> list[EpisodeRef]:
+def select_episodes(
+    suite: str, split: str, episodes: int | None = None, shard: tuple[int, int] = (0, 1)
+) -> list[EpisodeRef]:
     """The episodes of the selected lists (first `episodes` of each), then every n-th from position i."""
     refs = []
     for s, sp, lv in selected_lists(suite, split):

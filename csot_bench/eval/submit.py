@@ -24,8 +24,13 @@ def git_commit(path: str | None = None) -> tuple[str | None, bool | None]:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=path, capture_output=True, text=True, timeout=10)
         if head.returncode != 0:
             return None, None
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=path,
-                               capture_output=True, text=True, timeout=30)
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=path,
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
         return head.stdout.strip(), bool(dirty.stdout.strip())
     except (OSError, subprocess.SubprocessError):
         return None, None
@@ -38,15 +43,24 @@ def hardware() -> dict[str, Any]:
             cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), cpu)
     except OSError:
         pass
-    return {"platform": platform.platform(), "cpu": cpu or "unknown", "cpu_count": os.cpu_count() or 1,
-            "python": platform.python_version()}
+    return {
+        "platform": platform.platform(),
+        "cpu": cpu or "unknown",
+        "cpu_count": os.cpu_count() or 1,
+        "python": platform.python_version(),
+    }
 
 
 def provenance() -> dict[str, Any]:
     """What a submission records about where the evaluation ran: commit, versions, hardware, start date."""
     commit, dirty = git_commit()
-    return {"commit": commit, "dirty": dirty, "csot_bench_version": csot_bench.__version__, "hardware": hardware(),
-            "date": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")}
+    return {
+        "commit": commit,
+        "dirty": dirty,
+        "csot_bench_version": csot_bench.__version__,
+        "hardware": hardware(),
+        "date": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    }
 
 
 def _cell(k: int, n: int) -> dict[str, Any]:
@@ -54,8 +68,9 @@ def _cell(k: int, n: int) -> dict[str, Any]:
     return {"episodes": n, "successes": k, "success": k / n, "ci_low": lo, "ci_high": hi}
 
 
-def build_submission(cfg: EvalConfig, records: list[dict[str, Any]], notes: str = "",
-                     prov: dict[str, Any] | None = None) -> dict[str, Any]:
+def build_submission(
+    cfg: EvalConfig, records: list[dict[str, Any]], notes: str = "", prov: dict[str, Any] | None = None
+) -> dict[str, Any]:
     """The submission dict: per (suite, split, level) and per (suite, split) success with Wilson CI and counts.
 
     `prov` is the run's provenance (commit, versions, hardware, date at the start); default: as of now.

@@ -27,8 +27,9 @@ def _rate_rows(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
         return pd.DataFrame(columns=[*keys, "episodes", "successes", "success", "ci_low", "ci_high"])
     g = df.groupby(keys, sort=True, dropna=False)["success"].agg(episodes="size", successes="sum").reset_index()
     order = {"suite": {s: i for i, s in enumerate(SUITES)}, "split": {"train": 0, "test": 1}}
-    g = g.sort_values([k for k in keys], key=lambda c: c.map(order[c.name]) if c.name in order else c,
-                      kind="stable").reset_index(drop=True)
+    g = g.sort_values(
+        [k for k in keys], key=lambda c: c.map(order[c.name]) if c.name in order else c, kind="stable"
+    ).reset_index(drop=True)
     g["successes"] = g["successes"].astype(int)
     g["success"] = g["successes"] / g["episodes"]
     ci = [wilson(int(k), int(n)) for k, n in zip(g["successes"], g["episodes"])]
@@ -57,12 +58,25 @@ def gaps(df: pd.DataFrame) -> pd.DataFrame:
         if train.empty or test.empty:
             continue
         k_tr, n_tr = _rate(train)
-        for level, part in [("all", test), *((str(lv), test[test["level"] == lv]) for lv in sorted(test["level"].unique()))]:
+        for level, part in [
+            ("all", test),
+            *((str(lv), test[test["level"] == lv]) for lv in sorted(test["level"].unique())),
+        ]:
             k, n = _rate(part)
-            rows.append({"suite": suite, "level": level, "train_success": k_tr / n_tr, "train_episodes": n_tr,
-                         "test_success": k / n, "test_episodes": n, "gap": k_tr / n_tr - k / n})
-    return pd.DataFrame(rows, columns=["suite", "level", "train_success", "train_episodes", "test_success",
-                                       "test_episodes", "gap"])
+            rows.append(
+                {
+                    "suite": suite,
+                    "level": level,
+                    "train_success": k_tr / n_tr,
+                    "train_episodes": n_tr,
+                    "test_success": k / n,
+                    "test_episodes": n,
+                    "gap": k_tr / n_tr - k / n,
+                }
+            )
+    return pd.DataFrame(
+        rows, columns=["suite", "level", "train_success", "train_episodes", "test_success", "test_episodes", "gap"]
+    )
 
 
 def factor_breakdown(df: pd.DataFrame) -> pd.DataFrame:
@@ -91,6 +105,7 @@ def table1_row(df: pd.DataFrame) -> dict[str, Any]:
 
     Each cell is {"success", "ci_low", "ci_high", "episodes"} or None where the run has no such episodes.
     """
+
     def cell(part: pd.DataFrame):
         if part.empty:
             return None
@@ -117,6 +132,7 @@ TABLE1_COLUMNS = ["Fine-tuned", "Scene", "Object", "Task", "Compound", "Mean", "
 def format_table1(rows: dict[str, dict[str, Any]], groups: dict[str, str] | None = None) -> str:
     """Text table: one line per agent (grouped like the paper's Implicit / Structured), success in % with the
     Wilson 95% interval; Mean is the mean of the axes' test success, Gap = Fine-tuned - Mean."""
+
     def fmt(c):
         if c is None:
             return "--"
@@ -131,8 +147,10 @@ def format_table1(rows: dict[str, dict[str, Any]], groups: dict[str, str] | None
     sep = "-+-".join("-" * w for w in widths)
     out = [" | ".join(h.ljust(w) for h, w in zip(header, widths)), sep]
     out += [" | ".join(x.ljust(w) for x, w in zip(line, widths)) for line in lines]
-    out.append("Fine-tuned = train lists; Scene/Object/Task/Compound = test lists (levels 1-3 pooled); "
-               "success % [Wilson 95% CI]; Mean = mean over axes; Gap = Fine-tuned - Mean.")
+    out.append(
+        "Fine-tuned = train lists; Scene/Object/Task/Compound = test lists (levels 1-3 pooled); "
+        "success % [Wilson 95% CI]; Mean = mean over axes; Gap = Fine-tuned - Mean."
+    )
     return "\n".join(out)
 
 
@@ -158,11 +176,20 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
     errors = df["error"].notna() if "error" in df else pd.Series(False, index=df.index)
     unstable = df["physics_unstable"].fillna(False).astype(bool) if "physics_unstable" in df else errors & False
     out = {
-        "agent": agent, "privileged": privileged, "episodes": len(df), "successes": int(df["success"].sum()),
-        "errors": int(errors.sum()), "physics_unstable": int(unstable.sum()),
+        "agent": agent,
+        "privileged": privileged,
+        "episodes": len(df),
+        "successes": int(df["success"].sum()),
+        "errors": int(errors.sum()),
+        "physics_unstable": int(unstable.sum()),
         "first_step_successes": _first_step(df),
-        "by_list": by_list, "by_suite_split": by_suite_split, "by_split": by_split, "by_task": by_task,
-        "gaps": gaps(df), "factors": factor_breakdown(df), "table1": table1_row(df),
+        "by_list": by_list,
+        "by_suite_split": by_suite_split,
+        "by_split": by_split,
+        "by_task": by_task,
+        "gaps": gaps(df),
+        "factors": factor_breakdown(df),
+        "table1": table1_row(df),
     }
     return out
 
@@ -186,8 +213,9 @@ def write_summary(summary: dict[str, Any], out_dir: str, plots: bool = True) -> 
     for name in TABLES:
         paths[name] = os.path.join(out_dir, f"summary_{name}.csv")
         summary[name].to_csv(paths[name], index=False)
-    text = format_table1({summary["agent"]: summary["table1"]},
-                         {summary["agent"]: "privileged" if summary["privileged"] else ""})
+    text = format_table1(
+        {summary["agent"]: summary["table1"]}, {summary["agent"]: "privileged" if summary["privileged"] else ""}
+    )
     paths["table1"] = os.path.join(out_dir, "table1.txt")
     with open(paths["table1"], "w") as f:
         f.write(text + "\n")

@@ -59,8 +59,13 @@ class EpisodeRunner:
     def _env_for(self):
         """One env for every episode (a listed spec rebuilds its episode whatever the env's suite)."""
         if self.env is None:
-            kwargs = dict(split="train", obs_mode=self.obs_mode, image_size=self.cfg.image_size,
-                          cameras=list(self.cfg.cameras), render_mode="rgb_array" if self.cfg.video else None)
+            kwargs = dict(
+                split="train",
+                obs_mode=self.obs_mode,
+                image_size=self.cfg.image_size,
+                cameras=list(self.cfg.cameras),
+                render_mode="rgb_array" if self.cfg.video else None,
+            )
             self.env = gym.make(SUITE_IDS["scene"], **kwargs)
         return self.env
 
@@ -68,11 +73,23 @@ class EpisodeRunner:
         env = self._env_for()
         spec = ref.spec
         record: dict[str, Any] = {
-            "id": ref.id, "list": ref.list_name, "index": ref.index, "suite": ref.suite, "split": ref.split,
-            "level": ref.level, "task": spec.task, "instruction": spec.instruction, "episode_seed": spec.seed,
-            "agent": self.cfg.agent, "agent_version": str(getattr(self.agent, "version", "unknown")),
+            "id": ref.id,
+            "list": ref.list_name,
+            "index": ref.index,
+            "suite": ref.suite,
+            "split": ref.split,
+            "level": ref.level,
+            "task": spec.task,
+            "instruction": spec.instruction,
+            "episode_seed": spec.seed,
+            "agent": self.cfg.agent,
+            "agent_version": str(getattr(self.agent, "version", "unknown")),
             "privileged": self.privileged,
-            "seed": self.cfg.seed, "success": False, "steps": 0, "max_steps": spec.max_steps, "error": None,
+            "seed": self.cfg.seed,
+            "success": False,
+            "steps": 0,
+            "max_steps": spec.max_steps,
+            "error": None,
         }
         frames: list[np.ndarray] = []
         t_start, cpu_start = time.perf_counter(), time.process_time()

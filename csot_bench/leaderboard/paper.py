@@ -16,14 +16,16 @@ from csot_bench.leaderboard.paths import leaderboard_dir
 
 LIBERO = ["spatial", "object", "goal", "long", "average"]
 CSOT_REAL = ["scene", "object", "task", "average"]
-NOTE = ("Success rates (%) reported by the paper on its real-robot CSOT-Bench and on LIBERO after fine-tuning. "
-        "They were NOT measured on this simulated benchmark and are NOT comparable with the simulated scores in "
-        "leaderboards/submissions/. Extracted from the paper's LaTeX table by csot_bench.leaderboard.paper.")
+NOTE = (
+    "Success rates (%) reported by the paper on its real-robot CSOT-Bench and on LIBERO after fine-tuning. "
+    "They were NOT measured on this simulated benchmark and are NOT comparable with the simulated scores in "
+    "leaderboards/submissions/. Extracted from the paper's LaTeX table by csot_bench.leaderboard.paper."
+)
 
 
 def extract_table1(tex: str) -> list[dict[str, Any]]:
     """Rows {group, method, libero{...}, csot_bench_real{...}} of the table labelled tab:comparison."""
-    body = tex[tex.index("Quantitative results of VLAs for fine-tuned"): tex.index(r"\label{tab:comparison}")]
+    body = tex[tex.index("Quantitative results of VLAs for fine-tuned") : tex.index(r"\label{tab:comparison}")]
     rows, group = [], None
     for chunk in body.split(r"\\")[1:]:
         cells = re.findall(r"\\multirow\{\d+\}\{\*\}\{(.*?)\}\}", chunk)
@@ -35,8 +37,14 @@ def extract_table1(tex: str) -> list[dict[str, Any]]:
             continue
         group = cells[0] or group
         method = re.sub(r"\s*\\cite\{[^}]*\}?", "", cells[1]).strip()
-        rows.append({"group": group, "method": method, "libero": dict(zip(LIBERO, values[:5])),
-                     "csot_bench_real": dict(zip(CSOT_REAL, values[5:]))})
+        rows.append(
+            {
+                "group": group,
+                "method": method,
+                "libero": dict(zip(LIBERO, values[:5])),
+                "csot_bench_real": dict(zip(CSOT_REAL, values[5:])),
+            }
+        )
     if not rows:
         raise ValueError("no rows found in the table tab:comparison")
     return rows
@@ -48,10 +56,15 @@ def _number(cell: str) -> float | None:
 
 
 def paper_file(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    return {"reported_by_paper": True, "comparable": False, "note": NOTE,
-            "source": "TriRelVLA paper, Table 1 (tab:comparison): 'Quantitative results of VLAs for fine-tuned "
-                      "robotic manipulation tasks'",
-            "metric": "task success rate (%)", "rows": rows}
+    return {
+        "reported_by_paper": True,
+        "comparable": False,
+        "note": NOTE,
+        "source": "TriRelVLA paper, Table 1 (tab:comparison): 'Quantitative results of VLAs for fine-tuned "
+        "robotic manipulation tasks'",
+        "metric": "task success rate (%)",
+        "rows": rows,
+    }
 
 
 def check_paper_file(data: dict[str, Any]) -> None:

@@ -65,8 +65,10 @@ def semantic_check(sub: dict[str, Any]) -> None:
         except KeyError as exc:
             raise SubmissionError(f"episode_lists: unknown list {name!r}") from exc
         if digest != expected:
-            raise SubmissionError(f"episode_lists: checksum of {name} is {digest[:12]}..., the benchmark's is "
-                                  f"{expected[:12]}... (scored on other episodes)")
+            raise SubmissionError(
+                f"episode_lists: checksum of {name} is {digest[:12]}..., the benchmark's is "
+                f"{expected[:12]}... (scored on other episodes)"
+            )
     per_split: dict[tuple[str, str], list] = {}
     first_n = sub["config"].get("episodes")
     seen = set()
@@ -85,8 +87,10 @@ def semantic_check(sub: dict[str, Any]) -> None:
         length = len(load_list(*key))
         expected_n = min(length, first_n) if first_n else length
         if r["episodes"] != expected_n:
-            raise SubmissionError(f"{where}: {r['episodes']} episodes, but the list {name} gives {expected_n} "
-                                  f"(length {length}, config episodes {first_n})")
+            raise SubmissionError(
+                f"{where}: {r['episodes']} episodes, but the list {name} gives {expected_n} "
+                f"(length {length}, config episodes {first_n})"
+            )
         per_split.setdefault((r["suite"], r["split"]), []).append(r)
     split_keys = set()
     for s in sub["splits"]:
@@ -97,16 +101,18 @@ def semantic_check(sub: dict[str, Any]) -> None:
             raise SubmissionError(f"{where}: no per-level results for it")
         k, n = _sum(per_split[key])
         if (s["successes"], s["episodes"]) != (k, n):
-            raise SubmissionError(f"{where}: {s['successes']}/{s['episodes']} episodes, but its levels add up "
-                                  f"to {k}/{n}")
+            raise SubmissionError(
+                f"{where}: {s['successes']}/{s['episodes']} episodes, but its levels add up to {k}/{n}"
+            )
         split_keys.add(key)
     if split_keys != set(per_split):
         raise SubmissionError(f"splits: missing rows for {sorted(set(per_split) - split_keys)}")
     _check_cell("total", sub["total"])
     k, n = _sum(sub["results"])
     if (sub["total"]["successes"], sub["total"]["episodes"]) != (k, n):
-        raise SubmissionError(f"total: {sub['total']['successes']}/{sub['total']['episodes']} episodes, but the "
-                              f"results add up to {k}/{n}")
+        raise SubmissionError(
+            f"total: {sub['total']['successes']}/{sub['total']['episodes']} episodes, but the results add up to {k}/{n}"
+        )
 
 
 def validate_submission(sub: Any) -> None:

@@ -27,8 +27,15 @@ def csot_eval(args: list[str], mark: str = "", **popen) -> subprocess.Popen:
     """Start `csot-eval ARGS` (as `python -m csot_bench.eval.cli`) in the repository root; `mark` goes into the
     environment as CSOT_TEST_MARK so that its processes can be found (`marked_pids`)."""
     env = dict(os.environ, MUJOCO_GL="egl", PYTHONUNBUFFERED="1", CSOT_TEST_MARK=mark)
-    return subprocess.Popen([sys.executable, "-m", "csot_bench.eval.cli", *args], cwd=REPO, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **popen)
+    return subprocess.Popen(
+        [sys.executable, "-m", "csot_bench.eval.cli", *args],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        **popen,
+    )
 
 
 def marked_pids(mark: str) -> list[int]:

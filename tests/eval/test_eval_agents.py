@@ -85,8 +85,10 @@ def test_cli_says_when_weights_are_missing(fake_plugin, tmp_path, capsys):
 
 
 def test_csot_bench_never_imports_torch_or_the_agent_package():
-    code = ("import sys, csot_bench.eval.cli, csot_bench.leaderboard.cli, csot_bench.agents as a; "
-            "a.make_agent('random'); a.list_agents(); "
-            "bad = [m for m in sys.modules if m.split('.')[0] in ('torch', 'trirelvla_agent')]; "
-            "assert not bad, bad")
+    code = (
+        "import sys, csot_bench.eval.cli, csot_bench.leaderboard.cli, csot_bench.agents as a; "
+        "a.make_agent('random'); a.list_agents(); "
+        "bad = [m for m in sys.modules if m.split('.')[0] in ('torch', 'trirelvla_agent')]; "
+        "assert not bad, bad"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -40,8 +40,15 @@ def test_masks_withheld_from_a_non_privileged_agent(tmp_path):
     probe = Probe("rgbd")
     (rec,) = _run(tmp_path, probe)
     assert not any(k.endswith("_mask") for k in probe.keys)
-    assert {"agentview_rgb", "wrist_rgb", "agentview_depth", "wrist_intrinsics", "wrist_extrinsics", "proprio",
-            "instruction"} <= probe.keys
+    assert {
+        "agentview_rgb",
+        "wrist_rgb",
+        "agentview_depth",
+        "wrist_intrinsics",
+        "wrist_extrinsics",
+        "proprio",
+        "instruction",
+    } <= probe.keys
     assert probe.bound == 0 and rec["privileged"] is False and rec["steps"] > 0
 
 

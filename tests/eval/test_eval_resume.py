@@ -32,14 +32,32 @@ def test_resume_with_another_config_is_refused(tmp_path, whole_run):
     with pytest.raises(ConfigMismatchError, match=r"seed: 3 \(existing\) != 4 \(now\)"):
         run_eval(small_config(str(tmp_path), episodes=1, seed=4))
     # runtime knobs may change
-    assert len(run_eval(small_config(str(tmp_path), episodes=1, num_envs=2))) == 4  # first episode of each of the 4 lists
+    assert (
+        len(run_eval(small_config(str(tmp_path), episodes=1, num_envs=2))) == 4
+    )  # first episode of each of the 4 lists
 
 
 def test_kill_and_resume_equals_uninterrupted(tmp_path, whole_run):
     cfg, whole = whole_run
     out = str(tmp_path / "killed")
-    args = ["--agent", "random", "--suite", "task", "--split", "all", "--episodes", "3", "--seed", "3",
-            "--num-envs", "2", "--out", out, "--no-progress", "--no-plots"]
+    args = [
+        "--agent",
+        "random",
+        "--suite",
+        "task",
+        "--split",
+        "all",
+        "--episodes",
+        "3",
+        "--seed",
+        "3",
+        "--num-envs",
+        "2",
+        "--out",
+        out,
+        "--no-progress",
+        "--no-plots",
+    ]
     mark = str(tmp_path)
     proc = csot_eval(args, mark)
     results = os.path.join(out, "results.jsonl")

@@ -40,10 +40,23 @@ def _records(rng: np.random.Generator):
     for suite in ("scene", "object"):
         for split, level in [("train", 0), ("test", 1), ("test", 2)]:
             for i in range(int(rng.integers(5, 30))):
-                recs.append({"id": f"{suite}_{split}_{level}/{i}", "suite": suite, "split": split, "level": level,
-                             "task": ["reach", "lift"][i % 2], "success": bool(rng.random() < 0.6),
-                             "agent": "x", "privileged": False, "error": None,
-                             "factors": {"object.category": ["can", "box", "ball"][i % 3], "object.scale": float(rng.random())}})
+                recs.append(
+                    {
+                        "id": f"{suite}_{split}_{level}/{i}",
+                        "suite": suite,
+                        "split": split,
+                        "level": level,
+                        "task": ["reach", "lift"][i % 2],
+                        "success": bool(rng.random() < 0.6),
+                        "agent": "x",
+                        "privileged": False,
+                        "error": None,
+                        "factors": {
+                            "object.category": ["can", "box", "ball"][i % 3],
+                            "object.scale": float(rng.random()),
+                        },
+                    }
+                )
     return recs
 
 
@@ -55,9 +68,15 @@ def test_summary_intervals_equal_direct_computation():
         k = sum(r["success"] for r in sel)
         assert (row.episodes, row.successes) == (len(sel), k)
         dlo, dhi = wilson_direct(k, len(sel))
-        assert row.ci_low == pytest.approx(max(dlo, 0), abs=1e-9) and row.ci_high == pytest.approx(min(dhi, 1), abs=1e-9)
+        assert row.ci_low == pytest.approx(max(dlo, 0), abs=1e-9) and row.ci_high == pytest.approx(
+            min(dhi, 1), abs=1e-9
+        )
     for row in s["by_task"].itertuples():
-        sel = [r for r in recs if (r["suite"], r["split"], r["level"], r["task"]) == (row.suite, row.split, row.level, row.task)]
+        sel = [
+            r
+            for r in recs
+            if (r["suite"], r["split"], r["level"], r["task"]) == (row.suite, row.split, row.level, row.task)
+        ]
         assert row.success == pytest.approx(np.mean([r["success"] for r in sel]))
     # gap = train - test, pooled over levels, per axis
     g = s["gaps"].set_index(["suite", "level"])
@@ -68,7 +87,9 @@ def test_summary_intervals_equal_direct_computation():
     # per factor value
     f = s["factors"]
     row = f[(f.suite == "scene") & (f.split == "test") & (f.factor == "object.category") & (f.value == "can")].iloc[0]
-    sel = [r for r in recs if r["suite"] == "scene" and r["split"] == "test" and r["factors"]["object.category"] == "can"]
+    sel = [
+        r for r in recs if r["suite"] == "scene" and r["split"] == "test" and r["factors"]["object.category"] == "can"
+    ]
     assert row.episodes == len(sel) and row.success == pytest.approx(np.mean([r["success"] for r in sel]))
     assert set(f[f.factor == "object.scale"].value.unique()).__len__() <= 3  # continuous factor binned
 

@@ -12,6 +12,17 @@ from csot_bench.eval.submit import build_submission
 def make_submission(agent: str = "random", privileged: bool = False, p: float = 0.3, seed: int = 0) -> dict:
     rng = np.random.default_rng(seed)
     cfg = EvalConfig(agent=agent, suite="all", split="all", episodes=2, list_checksums=list_checksums("all", "all"))
-    records = [{"id": r.id, "suite": r.suite, "split": r.split, "level": r.level, "success": bool(rng.random() < p),
-                "privileged": privileged, "agent_version": "1", "error": None} for r in select_episodes("all", "all", 2)]
+    records = [
+        {
+            "id": r.id,
+            "suite": r.suite,
+            "split": r.split,
+            "level": r.level,
+            "success": bool(rng.random() < p),
+            "privileged": privileged,
+            "agent_version": "1",
+            "error": None,
+        }
+        for r in select_episodes("all", "all", 2)
+    ]
     return build_submission(cfg, records, notes="synthetic")
