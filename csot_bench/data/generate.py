@@ -22,25 +22,13 @@ import h5py
 
 from csot_bench.data import assemble, staging, workers, writer
 from csot_bench.data.workers import DEFAULT_COLLECTOR
+from csot_bench.suites import SUITES
 
 logger = logging.getLogger(__name__)
 
-_SUITE_IDS = {
-    "scene": "CSOT/Scene-v0",
-    "object": "CSOT/Object-v0",
-    "task": "CSOT/Task-v0",
-    "compound": "CSOT/Compound-v0",
-}
-
-
 def suite_ids() -> dict[str, str]:
-    """Suite name -> env id (the registration module's `SUITE_IDS` when it exports one)."""
-    try:
-        from csot_bench.envs.registration import SUITE_IDS  # type: ignore[attr-defined]
-
-        return dict(SUITE_IDS)
-    except ImportError:
-        return dict(_SUITE_IDS)
+    """Suite name -> env id, core and external suites."""
+    return {name: info.env_id for name, info in SUITES.items()}
 
 
 @dataclasses.dataclass
@@ -75,8 +63,10 @@ class GenerateConfig:
     """`module:Class` of the demo collector (tests inject a fake one)."""
 
     def __post_init__(self) -> None:
-        if self.suite not in _SUITE_IDS:
-            raise ValueError(f"suite must be one of {sorted(_SUITE_IDS)}, got {self.suite!r}")
+        if self.suite not in SUITES:
+            raise ValueError(f"suite must be one of {sorted(SUITES)}, got {self.suite!r}")
+        if self.collector == DEFAULT_COLLECTOR:  # each suite has its own expert collector
+            self.collector = SUITES[self.suite].collector
         if self.split not in ("train", "test"):
             raise ValueError(f"split must be 'train' or 'test', got {self.split!r}")
         if self.episodes_per_task < 1:
@@ -252,7 +242,7 @@ def _summary(tasks: Sequence[str], done: dict, selected: dict) -> dict[str, dict
 def build_parser() -> argparse.ArgumentParser:
     """Command-line parser of `csot-generate`."""
     p = argparse.ArgumentParser(prog="csot-generate", description=__doc__.splitlines()[0])
-    p.add_argument("--suite", required=True, choices=sorted(_SUITE_IDS))
+    p.add_argument("--suite", required=True, choices=sorted(SUITES))
     p.add_argument("--split", required=True, choices=["train", "test"])
     p.add_argument("--episodes-per-task", type=int, required=True, help="successful demos per task (N)")
     p.add_argument("--out", required=True, help="output HDF5 path")

@@ -38,10 +38,10 @@ def load_collector_class(spec: str) -> type:
 
 
 def suite_tasks(suite: str, split: str, level: int) -> list[str]:
-    """Task names of a suite's split at a level, as the episode sampler defines them."""
-    from csot_bench.episodes.sampler import suite_tasks as sampler_tasks
+    """Task names of a suite's split at a level (`csot_bench.suites.suite_tasks`)."""
+    from csot_bench.suites import suite_tasks as tasks_of
 
-    return list(sampler_tasks(suite, split, level))
+    return tasks_of(suite, split, level)
 
 
 def canonical_spec(spec: Any, task: str) -> str:
