@@ -1,0 +1,73 @@
+"""`trirelvla_agent.eval_agents`: every learned agent as a csot-eval `Agent`, directly and through the
+plugin registry of `csot_bench.agents` (entry points faked, nothing installed)."""
+
+from __future__ import annotations
+
+import importlib.metadata
+
+import numpy as np
+import pytest
+import torch
+
+from csot_bench.agents import MissingCheckpointError, make_agent, registry
+from tests.agent.fixtures import observation
+from tests.baselines.conftest import IMAGE_AGENTS, RL_AGENTS
+from trirelvla_agent import eval_agents
+from trirelvla_agent.eval_agents import FACTORIES
+from trirelvla_agent.registry import available_agents
+
+
+def test_a_factory_for_every_learned_agent():
+    assert set(FACTORIES) == set(available_agents()) == {"trirelvla", *IMAGE_AGENTS, *RL_AGENTS}
+    for name, factory in FACTORIES.items():
+        assert factory.requires_checkpoint is True
+        with pytest.raises(MissingCheckpointError, match="--checkpoint"):
+            factory(None)
+        assert getattr(eval_agents, factory.__name__) is factory  # "trirelvla_agent.eval_agents:<name>" resolves
+
+
+@pytest.mark.parametrize("name", IMAGE_AGENTS)
+def test_image_agent_acts_like_its_policy(name, make_policy, tmp_path):
+    policy, _ = make_policy(name)
+    policy.eval().save_pretrained(tmp_path / "ckpt")
+    agent = FACTORIES[name](str(tmp_path / "ckpt"))
+    assert (agent.name, agent.obs_mode, agent.privileged, agent.requires_checkpoint) == (name, "rgb", False, True)
+    obs = observation()
+    policy.reset()
+    agent.reset()
+    for _ in range(policy.config.n_action_steps + 1):
+        a = agent.act(obs)
+        assert a.shape == (7,) and a.dtype == np.float32 and np.abs(a).max() <= 1.0
+        np.testing.assert_array_equal(a, policy.select_action(obs))
+
+
+def test_trirelvla_agent_needs_depth(tmp_path, tokenizer):
+    from trirelvla_agent.policies.trirelvla import TriRelVLAConfig
+    from trirelvla_agent.policies.trirelvla.modeling_trirelvla import TriRelVLAPolicy
+
+    torch.manual_seed(0)
+    TriRelVLAPolicy(TriRelVLAConfig.from_preset("tiny"), tokenizer=tokenizer).save_pretrained(tmp_path / "t")
+    agent = FACTORIES["trirelvla"](str(tmp_path / "t"))
+    assert (agent.obs_mode, agent.privileged) == ("rgbd", False)
+    a = agent.act(observation())
+    assert a.shape == (7,) and np.abs(a).max() <= 1.0
+
+
+def test_through_the_plugin_registry(monkeypatch, make_policy, tmp_path):
+    eps = [
+        importlib.metadata.EntryPoint(n, f"trirelvla_agent.eval_agents:{f.__name__}", registry.ENTRY_POINT_GROUP)
+        for n, f in FACTORIES.items()
+    ]
+    monkeypatch.setattr(registry, "_plugin_entry_points", lambda: {ep.name: ep for ep in eps})
+    assert set(FACTORIES) <= set(registry.list_agents())
+    with pytest.raises(MissingCheckpointError):
+        make_agent("cogvla")
+    policy, _ = make_policy("cogvla")
+    policy.save_pretrained(tmp_path / "c")
+    agent = make_agent("cogvla", str(tmp_path / "c"))
+    assert agent.act(observation()).shape == (7,)
+
+
+def test_not_a_checkpoint(tmp_path):
+    with pytest.raises(MissingCheckpointError, match="neither"):
+        FACTORIES["octo"](str(tmp_path))
