@@ -27,17 +27,12 @@ def plot_axes(summary: dict[str, Any], path: str) -> str:
     x = np.arange(len(suites))
     for j, (split, color) in enumerate([("train", "#4C72B0"), ("test", "#DD8452")]):
         rows = [r for s in suites for r in t[(t["suite"] == s) & (t["split"] == split)].itertuples()]
-        xs = [x[suites.index(r.suite)] + (j - 0.5) * 0.38 for r in rows]
+        xs = [float(x[suites.index(r.suite)]) + (j - 0.5) * 0.38 for r in rows]
         if rows:
-            ax.bar(
-                xs,
-                [100 * r.success for r in rows],
-                0.36,
-                yerr=_err(rows),
-                capsize=3,
-                color=color,
-                label="fine-tuned (train)" if split == "train" else "unseen (test)",
-            )
+            heights = [100.0 * float(r.success) for r in rows]
+            label = "fine-tuned (train)" if split == "train" else "unseen (test)"
+            ax.bar(xs, heights, 0.36, color=color, label=label)
+            ax.errorbar(xs, heights, yerr=_err(rows), fmt="none", ecolor="black", capsize=3)
     ax.set_xticks(x, [AXIS_TITLES[s] for s in suites])
     ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)
