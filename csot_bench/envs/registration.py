@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from gymnasium.envs.registration import register, registry
 
+from csot_bench.external.registration import register_external_envs
+
 SUITE_IDS = {"scene": "CSOT/Scene-v0", "object": "CSOT/Object-v0", "task": "CSOT/Task-v0", "compound": "CSOT/Compound-v0"}
 MAX_EPISODE_STEPS = 200
 """The longest task step limit; each episode also ends at its own task's limit (`EpisodeSpec.max_steps`)."""
@@ -22,4 +24,4 @@ def register_envs() -> None:
 
 
 register_envs()
-from csot_bench.external.registration import register_external_envs; register_external_envs()  # issue #7: CSOT/MetaWorld-Scene-v0, CSOT/Fetch-Scene-v0 (optional deps imported only when made)
+register_external_envs()  # CSOT/MetaWorld-Scene-v0, CSOT/Fetch-Scene-v0 (their packages load only on make)

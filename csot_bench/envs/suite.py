@@ -170,14 +170,14 @@ class SuiteEnv(gym.Env):
         if not np.isfinite(action).all():
             raise ValueError(f"action has non-finite entries at indices {np.flatnonzero(~np.isfinite(action)).tolist()}")
         action = np.clip(action, -1.0, 1.0)
-        before = self.get_state()
+        before, warnings = self.get_state(mujoco.mjtState.mjSTATE_INTEGRATION), self.view.instability_count()
         self.controller.apply(self.data, action)
         mujoco.mj_step(self.scene.model, self.data, SUBSTEPS)
         mujoco.mj_forward(self.scene.model, self.data)  # positions and contacts of the new state, not the last substep's
         self.view.invalidate()
         self._t += 1
-        if self.view.unstable():
-            self.set_state(before)
+        if self.view.unstable(warnings):
+            self.set_state(before, mujoco.mjtState.mjSTATE_INTEGRATION)
             return self._observation(), 0.0, False, True, self._info(False, True)
         success = self._task.success(self.view, self.episode.relation, self._upright)
         truncated = self._t >= self.episode.max_steps and not success

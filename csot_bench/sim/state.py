@@ -99,11 +99,17 @@ class SimView:
         """The 15-D proprioception of `csot_bench.labels.PROPRIO_LAYOUT`."""
         return np.concatenate([self.ee_pos(), self.ee_quat(), [self.gripper_width()], self.joint_pos()]).astype(np.float32)
 
-    def unstable(self) -> bool:
-        """Whether the simulation has diverged (non-finite state or a MuJoCo instability warning)."""
+    _BAD = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
+
+    def instability_count(self) -> int:
+        """How many times MuJoCo has flagged (and reset) a diverged state in this episode."""
+        return sum(int(self.data.warning[w].number) for w in self._BAD)
+
+    def unstable(self, count_before: int) -> bool:
+        """Whether the simulation diverged since `instability_count()` was `count_before`: MuJoCo flagged a bad
+        position, velocity or acceleration (and reset the state), or the state is no longer finite."""
         d = self.data
-        bad_warning = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
-        return bad_warning or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
+        return self.instability_count() > count_before or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
 
     @property
     def finger_open(self) -> float:

@@ -69,8 +69,13 @@ def test_pickle_round_trip_continues_identically():
     env.close(), clone.close()
 
 
+def _make_scene():  # module-level, so a spawned worker re-imports this module (and with it csot_bench)
+    return gym.make("CSOT/Scene-v0")
+
+
 def test_async_vector_env():
-    envs = gym.vector.AsyncVectorEnv([lambda: gym.make("CSOT/Scene-v0") for _ in range(2)])
+    # spawn, not fork: a forked child inherits the parent's EGL state and can hang in Mesa
+    envs = gym.vector.AsyncVectorEnv([_make_scene, _make_scene], context="spawn")
     obs, info = envs.reset(seed=[0, 1])
     assert obs["agentview_rgb"].shape == (2, 128, 128, 3)
     assert not np.array_equal(obs["agentview_rgb"][0], obs["agentview_rgb"][1])
@@ -118,9 +123,13 @@ def test_out_of_range_actions_are_clipped():
 def test_physics_instability_ends_the_episode_with_a_flag():
     env = gym.make("CSOT/Scene-v0", obs_mode="state").unwrapped
     env.reset(seed=0)
-    good = env.get_state()
+    env.step(np.zeros(7))
     env.data.qvel[env.scene.obj_dof[0]] = 1e12  # blow the target object up
+    good = env.get_state()
     obs, reward, terminated, truncated, info = env.step(np.zeros(7))
     assert truncated and not terminated and info["physics_unstable"]
     assert np.isfinite(obs).all()
-    assert np.array_equal(env.get_state()[1:], good[1:]) or np.isfinite(env.get_state()).all()
+    assert np.array_equal(env.get_state(), good), "the last valid state is kept, not MuJoCo's automatic reset"
+    ok = gym.make("CSOT/Scene-v0", obs_mode="state").unwrapped
+    ok.reset(seed=0)
+    assert "physics_unstable" not in ok.step(np.zeros(7))[4]
