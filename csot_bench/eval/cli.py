@@ -17,6 +17,7 @@ import argparse
 import logging
 import os
 import sys
+from concurrent.futures.process import BrokenProcessPool
 
 from csot_bench.agents import AgentError, list_agents
 from csot_bench.eval.config import SPLIT_CHOICES, SUITE_CHOICES, EvalConfig, parse_shard
@@ -155,6 +156,19 @@ def main(argv: list[str] | None = None) -> int:
     except (AgentError, ConfigMismatchError, ValueError) as exc:
         print(f"csot-eval: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(
+            f"csot-eval: interrupted; finished episodes are in {cfg.out}: run the same command to resume",
+            file=sys.stderr,
+        )
+        return 130
+    except BrokenProcessPool as exc:
+        print(
+            f"csot-eval: a worker process died ({exc}); finished episodes are in {cfg.out}: run the same "
+            f"command to resume",
+            file=sys.stderr,
+        )
+        return 1
     report(summarize(records), cfg.out, not args.no_plots)
     if args.submit:
         try:
