@@ -19,7 +19,7 @@ from trirelvla_agent.registry import available_agents
 
 def test_a_factory_for_every_learned_agent():
     assert set(FACTORIES) == set(available_agents()) == {"trirelvla", *IMAGE_AGENTS, *RL_AGENTS}
-    for name, factory in FACTORIES.items():
+    for factory in FACTORIES.values():
         assert factory.requires_checkpoint is True
         with pytest.raises(MissingCheckpointError, match="--checkpoint"):
             factory(None)

@@ -1,5 +1,7 @@
 """Each learned image baseline memorises a few demonstration windows: its training loss, measured on fixed
-noise for the diffusion heads, falls at least `FACTOR`-fold (fixed seeds, the micro configs of conftest)."""
+noise for the diffusion heads (mean over 4 seeded draws), falls at least `FACTOR`-fold (fixed seeds, the micro
+configs of conftest). Diffusion Policy's U-Net needs ~1000 steps for that (epsilon-MSE over 100 noise levels), so
+its check is marked slow; the SB3 agents learn from reward, not windows (see test_sb3.py)."""
 
 from __future__ import annotations
 
@@ -10,21 +12,22 @@ from torch.utils.data import default_collate
 from tests.baselines.conftest import IMAGE_AGENTS
 
 FACTOR = 5.0
-STEPS = {"openvla": 120, "openvla-oft": 150, "diffusion-policy": 250, "octo": 250, "semanticvla": 150, "cogvla": 150}
-LR = {"diffusion-policy": 3e-3, "octo": 1e-3}
+STEPS = {"openvla": 100, "openvla-oft": 120, "diffusion-policy": 1000, "octo": 250, "semanticvla": 150, "cogvla": 150}
+LR = {"diffusion-policy": 1e-3, "octo": 1e-3}
+FAST = [n for n in IMAGE_AGENTS if n != "diffusion-policy"]
 
 
 def fixed_loss(policy, b) -> float:
     """The loss with the diffusion noise and steps drawn from one seeded generator (deterministic)."""
     with torch.no_grad():
         if "generator" in policy.compute_loss.__code__.co_varnames:
-            return float(policy.compute_loss(b, generator=torch.Generator().manual_seed(1))[0])
+            draws = [policy.compute_loss(b, generator=torch.Generator().manual_seed(s))[0] for s in range(4)]
+            return float(sum(draws)) / len(draws)
         return float(policy.compute_loss(b)[0])
 
 
-@pytest.mark.parametrize("name", IMAGE_AGENTS)
-def test_overfits_a_few_windows(name, make_policy):
-    policy, ds = make_policy(name, seed=0)
+def overfit(name: str, make_policy, **overrides) -> None:
+    policy, ds = make_policy(name, seed=0, **overrides)
     b = policy.prepare(default_collate([ds[i] for i in (0, 4, 8, 12, 16, 20)]))  # tokenize and normalise once
     opt = torch.optim.AdamW(policy.parameters(), lr=LR.get(name, 2e-3), weight_decay=0.0)
     policy.train()
@@ -37,3 +40,13 @@ def test_overfits_a_few_windows(name, make_policy):
         opt.step()
     final = fixed_loss(policy, b)
     assert final * FACTOR <= first, (name, first, final)
+
+
+@pytest.mark.parametrize("name", FAST)
+def test_overfits_a_few_windows(name, make_policy):
+    overfit(name, make_policy)
+
+
+@pytest.mark.slow
+def test_diffusion_policy_overfits_a_few_windows(make_policy):
+    overfit("diffusion-policy", make_policy, down_dims=(32, 64))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 from stable_baselines3.common.env_checker import check_env
 
 from tests.baselines.conftest import RL_AGENTS
@@ -56,7 +57,7 @@ def test_train_two_steps_save_load_act(name, tmp_path, states):
     policy.learn()
     assert policy.model.num_timesteps >= 2
     after = list(policy.parameters())
-    assert len(before) == len(after)
+    assert len(before) == len(after) and any(not torch.equal(a, b) for a, b in zip(after, before)), "no update"
     policy.save_pretrained(tmp_path / "ckpt")
     loaded = spec.policy_cls.from_pretrained(tmp_path / "ckpt")
     a = np.stack([policy.select_action(s) for s in states])
