@@ -48,7 +48,7 @@ def n_params(policy) -> int:
 def image_row(name: str, calls: int, rng: np.random.Generator) -> dict:
     torch.manual_seed(0)
     cfg = make_config(name, "tiny")
-    policy = available_agents()[name].policy_cls(cfg).eval()
+    policy = available_agents()[name].policy_cls(cfg).eval().requires_grad_(False)  # no grad hooks for the counter
     obs = observation(cfg, rng)
     batch = policy.prepare(obs, batched=False)
     set_attention(policy, "eager")
