@@ -90,3 +90,10 @@ def test_rl_train_cli_then_eval_factory(name, tmp_path, states):
 def test_rl_train_refuses_an_imitation_agent(tmp_path):
     with pytest.raises(SystemExit, match="csot-train"):
         rl_train(["--agent", "openvla", "--output-dir", str(tmp_path)])
+
+
+def test_csot_train_points_rl_agents_to_the_rl_trainer(demo_file, tmp_path):
+    from trirelvla_agent.train.cli import main as csot_train
+
+    with pytest.raises(SystemExit, match="trirelvla_agent.rl.train --agent sb3-ppo"):
+        csot_train(["--agent", "sb3-ppo", "--data", demo_file, "--output-dir", str(tmp_path)])

@@ -135,6 +135,13 @@ class SB3Policy:
         self.policy.set_training_mode(False)
         return self
 
+    def set_normalization(self, stats: dict) -> None:
+        """Called by `csot-train` on imitation policies; an RL agent stops it there with the command to use."""
+        raise SystemExit(
+            f"{self.config.agent_name} learns from reward, not demonstrations: run "
+            f"python -m trirelvla_agent.rl.train --agent {self.config.agent_name} --task {self.config.task} ..."
+        )
+
     # ---- acting ----
     def reset(self) -> None:
         """Stateless MLP policies: nothing to forget."""
