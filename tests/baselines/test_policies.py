@@ -73,3 +73,20 @@ def test_wrong_checkpoint_type_is_refused(make_policy, tmp_path, tokenizer):
     policy.save_pretrained(tmp_path / "oft")
     with pytest.raises(ValueError, match="openvla-oft"):
         get_agent("cogvla").policy_cls.from_pretrained(tmp_path / "oft", tokenizer=tokenizer)
+
+
+@pytest.mark.parametrize("name", ["diffusion-policy", "octo"])
+def test_select_action_keeps_the_observation_history(name, make_policy):
+    policy, _ = make_policy(name, n_action_steps=1)
+    policy.eval()
+    a, b = observation(seed=0), observation(seed=1)
+    policy.reset()
+    first = policy.select_action(a)  # history [a, a]
+    got = policy.select_action(b)  # history [a, b]
+    keys = [k for k in policy.processor.required_keys() if k != "instruction"]
+    stacked = {**b, **{k: np.stack([a[k], b[k]]) for k in keys}}
+    want = policy.predict_action_chunk(stacked, batched=False)[0, 0].numpy()
+    np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(first, policy.predict_action_chunk(a, batched=False)[0, 0].numpy())
+    policy.reset()  # a new episode forgets a
+    np.testing.assert_array_equal(policy.select_action(b), policy.predict_action_chunk(b, batched=False)[0, 0].numpy())

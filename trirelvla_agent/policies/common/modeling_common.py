@@ -45,6 +45,7 @@ class BaselinePolicy(nn.Module):
         self._tokenizer = tokenizer
         self._processor: BaselineProcessor | None = None
         self._queue: deque[np.ndarray] = deque()
+        self._history: deque[dict[str, Any]] = deque(maxlen=config.obs_horizon)
 
     @property
     def name(self) -> str:
@@ -91,12 +92,23 @@ class BaselinePolicy(nn.Module):
         return self.normalizer.unnormalize_actions(pred.clamp(-1.0, 1.0))
 
     def reset(self) -> None:
-        """Start of an episode: drop queued actions."""
+        """Start of an episode: drop queued actions and the observation history."""
         self._queue.clear()
+        self._history.clear()
+
+    def _with_history(self, obs: dict[str, Any]) -> dict[str, Any]:
+        """The last `obs_horizon` observations stacked (To, ...) per key, the first repeated at episode start."""
+        keys = [k for k in self.processor.required_keys() if k != "instruction" and k in obs]
+        self._history.append({k: np.asarray(obs[k]) for k in keys})
+        frames = [self._history[0]] * (self.config.obs_horizon - len(self._history)) + list(self._history)
+        return {**obs, **{k: np.stack([f[k] for f in frames]) for k in keys}}
 
     @torch.no_grad()
     def select_action(self, obs: dict[str, Any]) -> np.ndarray:
-        """One env observation (no batch dim) -> one action (7,) float32; a new chunk every n_action_steps."""
+        """One env observation (no batch dim) -> one action (7,) float32; a new chunk every n_action_steps.
+        With obs_horizon > 1 the policy keeps the last frames itself (every call's observation is recorded)."""
+        if self.config.obs_horizon > 1:
+            obs = self._with_history(obs)
         if not self._queue:
             chunk = self.predict_action_chunk(obs, batched=False)[0, : self.config.n_action_steps]
             self._queue.extend(chunk.float().cpu().numpy())
