@@ -90,3 +90,18 @@ def test_select_action_keeps_the_observation_history(name, make_policy):
     np.testing.assert_array_equal(first, policy.predict_action_chunk(a, batched=False)[0, 0].numpy())
     policy.reset()  # a new episode forgets a
     np.testing.assert_array_equal(policy.select_action(b), policy.predict_action_chunk(b, batched=False)[0, 0].numpy())
+
+
+def test_trained_without_history_acts_without_history(make_policy, demo_file, tmp_path):
+    """csot-train builds its dataset without obs_horizon: the policy then repeats frames when acting too."""
+    from trirelvla_agent.data import DemoWindowDataset
+
+    policy, _ = make_policy("diffusion-policy", n_action_steps=1)
+    flat = DemoWindowDataset([demo_file], action_horizon=policy.config.chunk_size, keys=policy.dataset_keys)
+    train_stage(policy, flat, TrainConfig(output_dir=str(tmp_path), steps=1, batch_size=2))
+    assert not bool(policy.trained_with_history)
+    loaded = get_agent("diffusion-policy").policy_cls.from_pretrained(tmp_path / "train" / "final")
+    assert not bool(loaded.trained_with_history)
+    a, b = observation(seed=0), observation(seed=1)
+    loaded.select_action(a)
+    np.testing.assert_array_equal(loaded.select_action(b), loaded.predict_action_chunk(b, batched=False)[0, 0].numpy())

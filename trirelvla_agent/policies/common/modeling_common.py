@@ -46,6 +46,9 @@ class BaselinePolicy(nn.Module):
         self._processor: BaselineProcessor | None = None
         self._queue: deque[np.ndarray] = deque()
         self._history: deque[dict[str, Any]] = deque(maxlen=config.obs_horizon)
+        self.register_buffer("trained_with_history", torch.tensor(True))
+        """False once trained on windows without history (csot-train passes no obs_horizon to the dataset):
+        `select_action` then repeats the current frame, as in training."""
 
     @property
     def name(self) -> str:
@@ -81,7 +84,15 @@ class BaselinePolicy(nn.Module):
 
     # ---- training and inference ----
     def forward(self, batch: dict[str, Any]) -> tuple[torch.Tensor, dict[str, float]]:
-        loss, logs = self.compute_loss(self.prepare(batch))
+        b = self.prepare(batch)
+        if self.training and "has_history" in b and bool(b["has_history"]) != bool(self.trained_with_history):
+            if not bool(b["has_history"]):
+                logger.warning(
+                    "%s: training windows carry no observation history (obs_horizon=%d): the current frame is "
+                    "repeated, in training and in select_action", self.name, self.config.obs_horizon,
+                )  # fmt: skip
+            self.trained_with_history.fill_(bool(b["has_history"]))
+        loss, logs = self.compute_loss(b)
         logs["loss"] = float(loss.detach())
         return loss, logs
 
@@ -107,7 +118,7 @@ class BaselinePolicy(nn.Module):
     def select_action(self, obs: dict[str, Any]) -> np.ndarray:
         """One env observation (no batch dim) -> one action (7,) float32; a new chunk every n_action_steps.
         With obs_horizon > 1 the policy keeps the last frames itself (every call's observation is recorded)."""
-        if self.config.obs_horizon > 1:
+        if self.config.obs_horizon > 1 and bool(self.trained_with_history):
             obs = self._with_history(obs)
         if not self._queue:
             chunk = self.predict_action_chunk(obs, batched=False)[0, : self.config.n_action_steps]

@@ -55,10 +55,13 @@ class BaselineProcessor(TriRelVLAProcessor):
                 x = x.unsqueeze(1).expand(-1, To, *x.shape[1:])
             return x[:, -To:]  # the last To frames
 
+        cam0 = obs[f"{self.config.cameras[0]}_rgb"]
+        history = np.ndim(cam0) == 3 + int(batched) + 1  # the input came with a history dim
         rgb = torch.stack([t(obs[f"{c}_rgb"], torch.uint8, 3) for c in self.config.cameras], dim=2)  # (B,To,V,H,W,3)
         batch = {
             "images": rgb.permute(0, 1, 2, 5, 3, 4).float() / 255.0,  # (B, To, V, 3, H, W)
             "proprio_norm": normalizer.normalize_proprio(t(obs["proprio"], torch.float32, 1)),  # (B, To, P)
+            "has_history": torch.tensor(bool(history or To == 1), device=device),  # False: frames repeated
         }
         instr = obs["instruction"]
         instr = [instr] if isinstance(instr, str) else list(instr)
