@@ -12,7 +12,7 @@ from csot_bench.episodes.spec import EpisodeSpec, ObjectSpec, SceneSpec
 from csot_bench.factors import pools
 from csot_bench.sim.shapes import footprint
 from csot_bench.tasks import TASKS
-from csot_bench.tasks.base import RELATION_DIRECTIONS
+from csot_bench.tasks.base import RELATION_DIRECTIONS, relation_holds_xy
 
 SUITES = ("scene", "object", "task", "compound")
 SUITE_AXES = {"scene": ("scene",), "object": ("object",), "task": ("task",), "compound": ("scene", "object", "task")}
@@ -20,6 +20,8 @@ WORKSPACE = ((-0.2, 0.16), (-0.32, 0.32))
 """Table region (x, y) every object centre and goal stays in: reachable with the gripper pointing down."""
 REACH = ((-0.25, 0.23), (-0.33, 0.33))
 """Table region the gripper can reach pointing down (where an expert's push starts)."""
+LANDMARKS = ((-0.22, 0.2), (-0.38, 0.38))
+"""Table region a push's reference object may stand in (it is never grasped)."""
 CLEARANCE = 0.025
 """Free space (m) kept between the footprints of any two objects at the start of an episode."""
 MAX_TRIES = 3000
@@ -116,17 +118,21 @@ def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference:
     if task == "push":  # the target starts beyond its goal, on the far side from the reference, and is pushed back
         u = np.asarray(RELATION_DIRECTIONS[relation])
         gap = rt + rr + 0.03
-        rxy = np.asarray(txy) - u * (gap + rng.uniform(0.05, 0.14))
+        rxy = np.asarray(txy) - u * (gap + rng.uniform(0.08, 0.13))
         goal = rxy + u * gap
         hand_start = np.asarray(txy) + u * (rt + 0.06)
         keep = [(txy, rt), (tuple(goal), rt), (tuple((goal + txy) / 2), rt), (tuple(hand_start), 0.03)]
-        if not (_in_box(goal, WORKSPACE) and _in_box(hand_start, REACH)):
+        # the reference is only a landmark: it may stand anywhere on the visible table
+        if not (_in_box(goal, WORKSPACE) and _in_box(hand_start, REACH) and _in_box(rxy, LANDMARKS)):
             return None
+        return txy, tuple(float(v) for v in rxy), keep + [(tuple(rxy), rr)]
     else:
         angle, dist = rng.uniform(-np.pi, np.pi), rng.uniform(rt + rr + 0.06, rt + rr + 0.18)
         rxy = np.asarray(txy) + dist * np.array([np.cos(angle), np.sin(angle)])
         keep = [(txy, rt)]
         if task == "place-beside":
+            if relation_holds_xy(relation, txy, rxy, rt, rr):  # already done at the start: draw again
+                return None
             goal = rxy + np.asarray(RELATION_DIRECTIONS[relation]) * (rt + rr + 0.03)
             if np.hypot(*(goal - txy)) < 0.08 or not _in_box(goal, WORKSPACE):
                 return None

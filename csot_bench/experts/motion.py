@@ -64,3 +64,11 @@ def grasp_width(view: SimView, i: int, yaw: float) -> float:
     axis = np.array([np.cos(yaw), np.sin(yaw), 0.0])
     proj = world @ axis
     return float(proj.max() - proj.min())
+
+
+def half_extent_along(view: SimView, i: int, direction: np.ndarray) -> float:
+    """How far object `i` reaches from its centre along the horizontal unit vector `direction` (m)."""
+    points = np.concatenate([view.scene._geom_points(g) for g in view.scene.obj_geoms[i]])
+    mat = view.data.xmat[view.scene.obj_bodies[i]].reshape(3, 3)
+    world = points @ mat.T
+    return float(np.max(world[:, :2] @ np.asarray(direction)))

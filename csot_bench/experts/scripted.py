@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from csot_bench.experts.motion import CLOSED, OPEN, ee_yaw, grasp_yaw, servo, wrap
+from csot_bench.experts.motion import CLOSED, OPEN, ee_yaw, grasp_yaw, half_extent_along, servo, wrap
 from csot_bench.sim.state import SimView
 from csot_bench.tasks.base import REFERENCE, TARGET, relation_goal
 
@@ -196,7 +196,7 @@ class PushExpert(Expert):
         direction = to_goal / max(float(np.linalg.norm(to_goal)), 1e-6)
         yaw = float(np.arctan2(self.line[1], self.line[0])) + np.pi / 2
         yaw = min((yaw, yaw + np.pi), key=lambda c: abs(wrap(c - ee_yaw(view))))  # the hand is symmetric
-        behind = obj - self.line * (view.footprint[TARGET] + 0.05)
+        behind = obj - self.line * (half_extent_along(view, TARGET, -self.line) + 0.05)
         if self.phase == 0:  # above the start point
             action, err = servo(view, [*behind, 0.1], yaw, CLOSED, self.speed)
             if err < 0.012 or self.timer > 50:
@@ -216,7 +216,7 @@ class PushExpert(Expert):
                 self.replans += 1
                 self.line = direction
                 self.phase, self.timer = 0, 0
-            contact = obj - direction * (view.footprint[TARGET] - 0.01)
+            contact = obj - direction * (half_extent_along(view, TARGET, -direction) - 0.01)
             action, _ = servo(view, [*contact, self.push_z], yaw, CLOSED, 0.3)
             return action
         if self.timer == 1:  # back off and rise

@@ -16,7 +16,7 @@ UPRIGHT_TILT = np.deg2rad(25.0)
 """Largest tilt (rad) of an object whose category has an upright pose for it to count as placed upright."""
 RELATION_DIRECTIONS = {"left of": (0.0, 1.0), "right of": (0.0, -1.0), "in front of": (1.0, 0.0), "behind": (-1.0, 0.0)}
 """Unit directions (x, y) of the spatial relations in the robot's frame (left = +y, front = +x)."""
-RELATION_GAP = 0.10
+RELATION_GAP = 0.07
 """Largest free gap (m) between the target and the reference for a spatial relation to hold."""
 
 
@@ -59,12 +59,17 @@ class Task:
 
 def relation_holds(view: SimView, relation: str, i: int = TARGET, j: int = REFERENCE) -> bool:
     """Whether object `i` is `relation` object `j` on the table plane, within RELATION_GAP and roughly in line."""
+    return relation_holds_xy(relation, view.pos(i)[:2], view.pos(j)[:2], view.footprint[i], view.footprint[j])
+
+
+def relation_holds_xy(relation: str, xy_i, xy_j, radius_i: float, radius_j: float) -> bool:
+    """The spatial relation on table positions and footprint radii (the sampler checks starts with it too)."""
     direction = np.asarray(RELATION_DIRECTIONS[relation])
-    offset = view.pos(i)[:2] - view.pos(j)[:2]
+    offset = np.asarray(xy_i) - np.asarray(xy_j)
     along = float(offset @ direction)
     lateral = abs(float(offset @ np.array([-direction[1], direction[0]])))
-    contact_gap = view.footprint[i] + view.footprint[j]
-    return 0.5 * contact_gap <= along <= contact_gap + RELATION_GAP and lateral <= max(view.footprint[j], 0.05)
+    contact_gap = radius_i + radius_j
+    return 0.5 * contact_gap <= along <= contact_gap + RELATION_GAP and lateral <= max(radius_j, 0.05)
 
 
 def relation_goal(view: SimView, relation: str, i: int = TARGET, j: int = REFERENCE, gap: float = 0.03) -> np.ndarray:

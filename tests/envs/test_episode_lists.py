@@ -3,6 +3,7 @@
 import collections
 import json
 
+import numpy as np
 import pytest
 
 from csot_bench.episodes import lists
@@ -34,3 +35,19 @@ def test_bad_spec_is_rejected_with_the_field_named():
         EpisodeSpec.from_dict(data)
     with pytest.raises(ValueError, match="no episode list"):
         lists.load_list("scene", "test", 7)
+
+
+@pytest.mark.parametrize("suite,split,level", [("scene", "train", 0), ("object", "test", 2), ("compound", "test", 2)])
+def test_no_listed_episode_is_solved_at_reset(suite, split, level):
+    """A listed episode whose goal already holds would score any agent, random included."""
+    import gymnasium as gym
+
+    import csot_bench  # noqa: F401
+    from csot_bench.envs.registration import SUITE_IDS
+
+    env = gym.make(SUITE_IDS[suite], split=split, level=max(level, 1), obs_mode="state").unwrapped
+    for episode in lists.load_list(suite, split, level):
+        env.reset(options={"episode": episode})
+        _, _, terminated, _, info = env.step(np.array([0, 0, 0, 0, 0, 0, -1], np.float32))
+        assert not info["success"], f"{episode.task} {episode.instruction!r} succeeds without acting"
+    env.close()

@@ -15,7 +15,7 @@ GOLDEN = {  # task: (index in scene_train, nq, nv, nbody, ngeom, nu)
     "lift": (10, 16, 15, 18, 19, 9),
     "place-on": (20, 23, 21, 19, 20, 9),
     "place-in": (30, 37, 33, 21, 26, 9),
-    "place-beside": (40, 30, 27, 20, 21, 9),
+    "place-beside": (40, 23, 21, 19, 20, 9),
     "push": (50, 30, 27, 20, 21, 9),
     "stack": (60, 37, 33, 21, 22, 9),
 }
