@@ -35,6 +35,9 @@ class Agent:
     """What the agent needs from the env: "rgb", "rgbd", or "state" (no rendering; see the module docstring)."""
     requires_checkpoint: bool = False
     """True if the agent cannot act without weights (`--checkpoint DIR`)."""
+    action_dim: int | None = 7
+    """Size of the actions the agent emits (the core suites' 7-D end-effector delta); None: any (the harness sets
+    `action_size`). csot-eval refuses, saying why, a suite whose action space the agent does not fit."""
 
     def __init__(self, seed: int = 0):
         self.rng = np.random.default_rng(seed)

@@ -21,6 +21,9 @@ class RandomAgent(Agent):
     version = "1"
     privileged = False
     obs_mode = "state"
+    action_dim = None
+    """Any action size: the harness sets `action_size` to the env's (7 on the core suites, 4 on Meta-World/Fetch)."""
+    action_size = ACTION_DIM
 
     def __init__(self, seed: int = 0, obs_mode: str = "state"):
         super().__init__(seed)
@@ -29,7 +32,7 @@ class RandomAgent(Agent):
         self.obs_mode = obs_mode
 
     def act(self, obs: Any) -> np.ndarray:
-        return self.rng.uniform(-1.0, 1.0, size=ACTION_DIM).astype(np.float32)
+        return self.rng.uniform(-1.0, 1.0, size=self.action_size).astype(np.float32)
 
 
 def make_random_agent(

@@ -10,9 +10,11 @@ from typing import Any
 
 from csot_bench.episodes.lists import EPISODE_LIST_VERSION
 from csot_bench.episodes.sampler import SUITES
+from csot_bench.external.lists import EXTERNAL_SUITES
 from csot_bench.labels import CAMERAS
 
-SUITE_CHOICES = (*SUITES, "all")
+SUITE_CHOICES = (*SUITES, *EXTERNAL_SUITES, "all")
+"""`all` is the four core suites; the external ones (other simulators, native actions) are asked for by name."""
 SPLIT_CHOICES = ("train", "test", "all")
 
 RUNTIME_FIELDS = ("num_envs", "video", "video_episodes", "out", "progress")

@@ -24,7 +24,8 @@ from csot_bench.agents import make_agent
 from csot_bench.envs.registration import SUITE_IDS
 from csot_bench.eval.config import EvalConfig
 from csot_bench.eval.selection import EpisodeRef
-from csot_bench.labels import PROPRIO_DIM
+from csot_bench.external import eval_support
+from csot_bench.labels import ACTION_DIM, PROPRIO_DIM
 
 log = logging.getLogger(__name__)
 
@@ -54,23 +55,33 @@ class EpisodeRunner:
         self.agent = agent if agent is not None else make_agent(cfg.agent, cfg.checkpoint, **cfg.agent_kwargs)
         self.privileged = bool(getattr(self.agent, "privileged", False))
         self.obs_mode = self.agent.obs_mode
-        self.env = None
+        self.envs: dict = {}
 
-    def _env_for(self):
-        """One env for every episode (a listed spec rebuilds its episode whatever the env's suite)."""
-        if self.env is None:
+    def _env_for(self, ref: EpisodeRef):
+        """One core env for every core episode (a listed spec rebuilds its episode whatever the env's suite), and
+        one env per (suite, split) of the external suites, whose action sizes the agent must fit."""
+        key = (ref.suite, ref.split) if eval_support.is_external(ref.suite) else "core"
+        if key not in self.envs:
             kwargs = dict(
-                split="train",
                 obs_mode=self.obs_mode,
                 image_size=self.cfg.image_size,
                 cameras=list(self.cfg.cameras),
                 render_mode="rgb_array" if self.cfg.video else None,
             )
-            self.env = gym.make(SUITE_IDS["scene"], **kwargs)
-        return self.env
+            if key == "core":
+                self.envs[key] = gym.make(SUITE_IDS["scene"], split="train", **kwargs)
+            else:
+                dim = getattr(self.agent, "action_dim", ACTION_DIM)
+                eval_support.check_action_fit(ref.suite, dim if dim is not None else eval_support.ACTION_DIMS[ref.suite])
+                env_id, make_kwargs = eval_support.env_for(ref.suite, ref.split, **kwargs)
+                self.envs[key] = gym.make(env_id, **make_kwargs)
+        env = self.envs[key]
+        if getattr(self.agent, "action_dim", ACTION_DIM) is None:  # adapts to any action space (random)
+            self.agent.action_size = int(env.action_space.shape[0])
+        return env
 
     def run(self, ref: EpisodeRef, video_path: str | None = None) -> dict[str, Any]:
-        env = self._env_for()
+        env = self._env_for(ref)
         spec = ref.spec
         record: dict[str, Any] = {
             "id": ref.id,
@@ -142,9 +153,9 @@ class EpisodeRunner:
         return record
 
     def close(self) -> None:
-        if self.env is not None:
-            self.env.close()
-            self.env = None
+        for env in self.envs.values():
+            env.close()
+        self.envs = {}
 
 
 def _frame(env, obs: Any) -> np.ndarray:
