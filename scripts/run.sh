@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Set up (if needed), then the main job: the scripted and random reference agents on the fixed episode lists
-# of every suite (a few episodes per list), with the summary table printed at the end.
+# Set up (if needed), then the main job: the scripted (privileged upper bound) and random (lower bound) agents on
+# every fixed episode list of every suite (880 episodes each, about 7 minutes each on 2 cores), each ending with
+# the Table 1-shaped summary. Interrupt it and run it again: finished episodes are kept. Extra arguments go to
+# csot-eval (e.g. `--episodes 5` for a quick look).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 export MUJOCO_GL=${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1
-.venv/bin/python -m csot_bench.experts.evaluate --suites scene object task compound --levels 2 --seeds 3 "$@"
+for agent in scripted random; do
+  .venv/bin/csot-eval --agent "$agent" --suite all --split all --num-envs 2 --out "runs/$agent" "$@"
+done
