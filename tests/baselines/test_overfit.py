@@ -1,7 +1,7 @@
 """Each learned image baseline memorises a few demonstration windows: its training loss, measured on fixed
 noise for the diffusion heads (mean over 4 seeded draws), falls at least `FACTOR`-fold (fixed seeds, the micro
-configs of conftest). Diffusion Policy's U-Net needs ~1000 steps for that (epsilon-MSE over 100 noise levels), so
-its check is marked slow; the SB3 agents learn from reward, not windows (see test_sb3.py)."""
+configs of conftest). Diffusion Policy's U-Net needs ~1000 steps for that (epsilon-MSE over 100 noise levels);
+its check, Octo's and OpenVLA-OFT's are marked slow (minutes on loaded shared cores); the SB3 agents learn from reward, not windows (see test_sb3.py)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,9 @@ from tests.baselines.conftest import IMAGE_AGENTS
 FACTOR = 5.0
 STEPS = {"openvla": 100, "openvla-oft": 120, "diffusion-policy": 1000, "octo": 250, "semanticvla": 150, "cogvla": 150}
 LR = {"diffusion-policy": 1e-3, "octo": 1e-3}
-FAST = [n for n in IMAGE_AGENTS if n != "diffusion-policy"]
+SLOW = ("diffusion-policy", "octo", "openvla-oft")
+"""Checks over ~1 minute on two shared cores (Octo: 12 s quiet, 545 s at load 13; OFT: 29 s / 244 s)."""
+FAST = [n for n in IMAGE_AGENTS if n not in SLOW]
 
 
 def fixed_loss(policy, b) -> float:
@@ -50,3 +52,9 @@ def test_overfits_a_few_windows(name, make_policy):
 @pytest.mark.slow
 def test_diffusion_policy_overfits_a_few_windows(make_policy):
     overfit("diffusion-policy", make_policy, down_dims=(32, 64))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["octo", "openvla-oft"])
+def test_slow_overfits_a_few_windows(name, make_policy):
+    overfit(name, make_policy)
