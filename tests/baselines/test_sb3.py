@@ -92,8 +92,12 @@ def test_rl_train_refuses_an_imitation_agent(tmp_path):
         rl_train(["--agent", "openvla", "--output-dir", str(tmp_path)])
 
 
-def test_csot_train_points_rl_agents_to_the_rl_trainer(demo_file, tmp_path):
+def test_csot_train_trains_rl_agents_online(tmp_path):
+    """`csot-train --agent sb3-ppo --task T` runs the agent's own online trainer (no demo file needed)."""
+    from trirelvla_agent.eval_agents import FACTORIES
     from trirelvla_agent.train.cli import main as csot_train
 
-    with pytest.raises(SystemExit, match="trirelvla_agent.rl.train --agent sb3-ppo"):
-        csot_train(["--agent", "sb3-ppo", "--data", demo_file, "--output-dir", str(tmp_path)])
+    out = tmp_path / "ppo"
+    assert csot_train(["--agent", "sb3-ppo", "--task", "reach", "--steps", "128", "--output-dir", str(out)]) == 0
+    agent = FACTORIES["sb3-ppo"](str(out))
+    assert agent.privileged and agent.obs_mode == "state"

@@ -50,6 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--save-every", type=int, default=500, help="steps between checkpoints")
     p.add_argument("--max-windows", type=int, default=None, help="use only the first N windows of the data")
     p.add_argument("--ablation", default=None, help="named ablation of the agent (e.g. no_graph, basic)")
+    p.add_argument("--task", default=None, help="online RL agents (sb3-*): the task to train on")
+    p.add_argument("--suite", default=None, help="online RL agents (sb3-*): the suite whose train split is used")
     p.add_argument(
         "--set",
         nargs="*",
@@ -83,6 +85,14 @@ def main(argv: list[str] | None = None) -> int:
         for name, spec in available_agents().items():
             sys.stdout.write(f"{name:16s} {spec.description}\n")
         return 0
+    if hasattr(get_agent(args.agent).config_cls, "train"):  # online RL: the agent's config trains itself in the env
+        from trirelvla_agent.rl.train import main as rl_main
+
+        rl_argv = ["--agent", args.agent, "--steps", str(args.steps), "--seed", str(args.seed), "--output-dir", args.output_dir]
+        rl_argv += ["--task", args.task] if args.task else []
+        rl_argv += ["--suite", args.suite] if args.suite else []
+        rl_argv += ["--set", *args.set] if args.set else []
+        return rl_main(rl_argv)
     if not args.data:
         raise SystemExit("csot-train: --data PATH [PATH ...] is required")
     missing = [d for d in args.data if not Path(d).is_file()]
@@ -100,7 +110,11 @@ def main(argv: list[str] | None = None) -> int:
     policy = get_agent(args.agent).policy_cls(config)
     keys = getattr(policy, "dataset_keys", None)  # available keys -> the ones this policy reads
     dataset = DemoWindowDataset(
-        args.data, action_horizon=getattr(config, "chunk_size", 1), keys=keys, max_windows=args.max_windows
+        args.data,
+        obs_horizon=getattr(config, "obs_horizon", 1),
+        action_horizon=getattr(config, "chunk_size", 1),
+        keys=keys,
+        max_windows=args.max_windows,
     )
     if hasattr(policy, "set_normalization"):
         policy.set_normalization(dataset.stats)

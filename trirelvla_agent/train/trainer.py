@@ -152,6 +152,9 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
             if cfg.grad_clip > 0:
                 logs["grad_norm"] = float(torch.nn.utils.clip_grad_norm_(params, cfg.grad_clip))
             opt.step()
+            after_step = getattr(_unwrap(model), "after_optimizer_step", None)
+            if after_step is not None:  # e.g. Diffusion Policy's EMA weights
+                after_step()
             step += 1
             bar.update(1)
             if rank == 0 and (step % cfg.log_every == 0 or step == cfg.steps):
