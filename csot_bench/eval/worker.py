@@ -177,6 +177,9 @@ _RUNNER: EpisodeRunner | None = None
 def init_worker(cfg_dict: dict[str, Any], parent_pid: int | None = None) -> None:
     global _RUNNER
     os.environ.setdefault("MUJOCO_GL", "egl")
+    # one llvmpipe render thread per worker: K workers then use K cores (measured with benchmarks/eval_speed.py,
+    # 128 px RGB, 20 episodes: 2 workers 2,870 -> 3,648 episodes/h; 1 process unchanged at ~2,150)
+    os.environ.setdefault("LP_NUM_THREADS", "1")
     if parent_pid is not None:
         threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
     _RUNNER = EpisodeRunner(EvalConfig.from_dict(cfg_dict))
