@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from csot_bench.data import schema, staging, writer
+from csot_bench.parallel import single_threaded_children
 
 if TYPE_CHECKING:
     from csot_bench.data.generate import GenerateConfig
@@ -151,6 +152,7 @@ def run_attempts(
         init_worker(*init_args, watch_parent=False)
         pool: cf.Executor = _InlineExecutor()
     else:
+        single_threaded_children()
         pool = cf.ProcessPoolExecutor(
             cfg.workers,
             mp_context=multiprocessing.get_context("spawn"),

@@ -22,6 +22,7 @@ from csot_bench.eval.config import EvalConfig, load_config, save_config
 from csot_bench.eval.results import CONFIG_FILE, RESULTS_FILE, ResultsWriter, read_results
 from csot_bench.eval.selection import EpisodeRef, list_checksums, select_episodes
 from csot_bench.eval.worker import EpisodeRunner, init_worker, run_in_worker
+from csot_bench.parallel import single_threaded_children
 
 log = logging.getLogger(__name__)
 
@@ -153,6 +154,7 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
 
 
 def _run_pool(cfg: EvalConfig, todo: list[EpisodeRef], finish) -> None:
+    single_threaded_children()
     method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
     ctx = mp.get_context(method)
     if method == "forkserver":  # workers fork from a server that has imported mujoco, gymnasium and the harness
