@@ -9,15 +9,13 @@ ids' -vN). Regenerate with `python -m csot_bench.episodes.lists --write`.
 from __future__ import annotations
 
 import argparse
-import functools
-import hashlib
-import json
 import os
 
 import numpy as np
 
 from csot_bench.episodes.sampler import SUITES, sample_episode, suite_tasks
 from csot_bench.episodes.spec import EpisodeSpec
+from csot_bench.episodes.store import ListStore, checksum  # noqa: F401  (checksum is part of this module's API)
 from csot_bench.factors.pools import LEVELS
 
 EPISODE_LIST_VERSION = "v0"
@@ -46,55 +44,22 @@ def draw_list(suite: str, split: str, level: int, per_task: int = EPISODES_PER_T
     return episodes
 
 
-def checksum(episodes: list[EpisodeSpec]) -> str:
-    payload = json.dumps([e.to_dict() for e in episodes], sort_keys=True).encode()
-    return hashlib.sha256(payload).hexdigest()
-
-
-@functools.cache
-def _manifest() -> dict[str, str]:
-    path = os.path.join(LIST_DIR, "MANIFEST.json")
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"episode lists {EPISODE_LIST_VERSION} are missing: {path}")
-    with open(path) as f:
-        return json.load(f)
+STORE = ListStore(LIST_DIR, EpisodeSpec.from_dict, f"episode lists {EPISODE_LIST_VERSION}")
 
 
 def load_list(suite: str, split: str, level: int = 0) -> list[EpisodeSpec]:
     """The released evaluation episodes of (suite, split, level); verifies the checksum."""
-    if split == "train":
-        level = 0
-    name = list_name(suite, split, level)
-    path = os.path.join(LIST_DIR, f"{name}.json")
-    if not os.path.exists(path):
-        valid = [list_name(*x) for x in all_lists()]
-        raise ValueError(f"no episode list {name!r}; valid: {valid}")
-    with open(path) as f:
-        episodes = [EpisodeSpec.from_dict(d) for d in json.load(f)]
-    expected = _manifest()[name]
-    actual = checksum(episodes)
-    if actual != expected:
-        raise ValueError(f"episode list {path} has checksum {actual}, the manifest says {expected}: the file was changed")
-    return episodes
+    name = list_name(suite, split, 0 if split == "train" else level)
+    return STORE.load(name, [list_name(*x) for x in all_lists()])
 
 
 def list_checksum(suite: str, split: str, level: int = 0) -> str:
     """The manifest checksum of a list (what results and leaderboard entries cite)."""
-    return _manifest()[list_name(suite, split, 0 if split == "train" else level)]
+    return STORE.manifest[list_name(suite, split, 0 if split == "train" else level)]
 
 
 def write_lists() -> dict[str, str]:
-    os.makedirs(LIST_DIR, exist_ok=True)
-    manifest = {}
-    for suite, split, level in all_lists():
-        episodes = draw_list(suite, split, level)
-        name = list_name(suite, split, level)
-        with open(os.path.join(LIST_DIR, f"{name}.json"), "w") as f:
-            json.dump([e.to_dict() for e in episodes], f, sort_keys=True, indent=0)
-        manifest[name] = checksum(episodes)
-    with open(os.path.join(LIST_DIR, "MANIFEST.json"), "w") as f:
-        json.dump(manifest, f, sort_keys=True, indent=1)
-    return manifest
+    return STORE.write({list_name(*x): draw_list(*x) for x in all_lists()})
 
 
 if __name__ == "__main__":

@@ -11,13 +11,11 @@ are drawn once and shipped; the slow test redraws them and compares. Regenerate 
 from __future__ import annotations
 
 import argparse
-import functools
-import hashlib
-import json
 import os
 
 import numpy as np
 
+from csot_bench.episodes.store import ListStore, checksum  # noqa: F401  (checksum is part of this module's API)
 from csot_bench.external.episode import ExternalEpisode
 from csot_bench.factors.pools import LEVELS
 
@@ -63,53 +61,22 @@ def draw_list(suite: str, split: str, level: int, per_task: int | None = None) -
     return episodes
 
 
-def checksum(episodes: list[ExternalEpisode]) -> str:
-    payload = json.dumps([e.to_dict() for e in episodes], sort_keys=True).encode()
-    return hashlib.sha256(payload).hexdigest()
-
-
-@functools.cache
-def _manifest() -> dict[str, str]:
-    path = os.path.join(LIST_DIR, "MANIFEST.json")
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"external episode lists {EXTERNAL_LIST_VERSION} are missing: {path}")
-    with open(path) as f:
-        return json.load(f)
+STORE = ListStore(LIST_DIR, ExternalEpisode.from_dict, f"external episode lists {EXTERNAL_LIST_VERSION}")
 
 
 def load_list(suite: str, split: str, level: int = 0) -> list[ExternalEpisode]:
     """The released evaluation episodes of (suite, split, level); verifies the checksum."""
-    if split == "train":
-        level = 0
-    name = list_name(suite, split, level)
-    path = os.path.join(LIST_DIR, f"{name}.json")
-    if not os.path.exists(path):
-        raise ValueError(f"no external episode list {name!r}; valid: {[list_name(*x) for x in all_lists()]}")
-    with open(path) as f:
-        episodes = [ExternalEpisode.from_dict(d) for d in json.load(f)]
-    expected, actual = _manifest()[name], checksum(episodes)
-    if actual != expected:
-        raise ValueError(f"episode list {path} has checksum {actual}, the manifest says {expected}: the file was changed")
-    return episodes
+    name = list_name(suite, split, 0 if split == "train" else level)
+    return STORE.load(name, [list_name(*x) for x in all_lists()])
 
 
 def list_checksum(suite: str, split: str, level: int = 0) -> str:
     """The manifest checksum of a list (what results and leaderboard entries cite)."""
-    return _manifest()[list_name(suite, split, 0 if split == "train" else level)]
+    return STORE.manifest[list_name(suite, split, 0 if split == "train" else level)]
 
 
 def write_lists() -> dict[str, str]:
-    os.makedirs(LIST_DIR, exist_ok=True)
-    manifest = {}
-    for suite, split, level in all_lists():
-        episodes = draw_list(suite, split, level)
-        name = list_name(suite, split, level)
-        with open(os.path.join(LIST_DIR, f"{name}.json"), "w") as f:
-            json.dump([e.to_dict() for e in episodes], f, sort_keys=True, indent=0)
-        manifest[name] = checksum(episodes)
-    with open(os.path.join(LIST_DIR, "MANIFEST.json"), "w") as f:
-        json.dump(manifest, f, sort_keys=True, indent=1)
-    return manifest
+    return STORE.write({list_name(*x): draw_list(*x) for x in all_lists()})
 
 
 if __name__ == "__main__":

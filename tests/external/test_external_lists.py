@@ -7,7 +7,9 @@ import gymnasium as gym
 import pytest
 
 import csot_bench  # noqa: F401
+from csot_bench.episodes.store import ListStore
 from csot_bench.external import eval_support, lists
+from csot_bench.external.episode import ExternalEpisode
 
 
 def test_every_list_loads_with_its_checksum():
@@ -27,11 +29,9 @@ def test_a_changed_list_is_refused(tmp_path, monkeypatch):
     for name in os.listdir(lists.LIST_DIR):
         (tmp_path / name).write_text(open(os.path.join(lists.LIST_DIR, name)).read())
     (tmp_path / "fetch-scene_train.json").write_text(json.dumps(data))
-    monkeypatch.setattr(lists, "LIST_DIR", str(tmp_path))
-    lists._manifest.cache_clear()
+    monkeypatch.setattr(lists, "STORE", ListStore(str(tmp_path), ExternalEpisode.from_dict, "test lists"))
     with pytest.raises(ValueError, match="checksum"):
         lists.load_list("fetch-scene", "train")
-    lists._manifest.cache_clear()
 
 
 @pytest.mark.parametrize("suite", lists.EXTERNAL_SUITES)
