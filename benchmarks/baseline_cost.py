@@ -33,8 +33,8 @@ import torch  # noqa: E402
 from model_cost import observation, timed_ms  # noqa: E402  (TriRelVLA engineer's helpers)
 from torch.utils.flop_counter import FlopCounterMode  # noqa: E402
 
-from trirelvla_agent.backbones import set_attention  # noqa: E402
-from trirelvla_agent.registry import available_agents, make_config  # noqa: E402
+from trirelvla_agent.policies.common.backbones import set_attention  # noqa: E402
+from trirelvla_agent.policies.factory import available_agents, get_policy_class, make_policy_config  # noqa: E402
 
 RL_AGENTS = ("sb3-sac", "sb3-ppo")
 
@@ -47,8 +47,8 @@ def n_params(policy) -> int:
 
 def image_row(name: str, calls: int, rng: np.random.Generator) -> dict:
     torch.manual_seed(0)
-    cfg = make_config(name, "tiny")
-    policy = available_agents()[name].policy_cls(cfg).eval().requires_grad_(False)  # no grad hooks for the counter
+    cfg = make_policy_config(name, "tiny")
+    policy = get_policy_class(name)(cfg).eval().requires_grad_(False)  # no grad hooks for the counter
     obs = observation(cfg, rng)
     batch = policy.prepare(obs, batched=False)
     set_attention(policy, "eager")
@@ -68,7 +68,7 @@ def image_row(name: str, calls: int, rng: np.random.Generator) -> dict:
 
 
 def rl_row(name: str, calls: int, rng: np.random.Generator) -> dict:
-    policy = available_agents()[name].policy_cls(make_config(name, "tiny")).eval()
+    policy = get_policy_class(name)(make_policy_config(name, "tiny")).eval()
     state = rng.normal(size=policy.policy.observation_space.shape).astype(np.float32)
     x = torch.as_tensor(state).unsqueeze(0)
     with torch.no_grad(), FlopCounterMode(display=False) as fc:

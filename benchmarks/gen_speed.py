@@ -2,10 +2,10 @@
 
     python benchmarks/gen_speed.py                          # scene suite, experts, 50 demos per task
     python benchmarks/gen_speed.py --episodes-per-task 5    # a quick run
-    python benchmarks/gen_speed.py --collector csot_bench.data.testing:RandomActionCollector  # no experts
+    PYTHONPATH=. python benchmarks/gen_speed.py --collector tests.data.fakes:RandomActionCollector  # no experts
 
 Frames per second counts every simulated step (failed attempts included) over the wall-clock time of the
-whole `csot-generate` run, worker start-up included. Goal: 2 workers at least 1.7x as fast as 1.
+whole `csot-generate` run, worker start-up included.
 """
 
 from __future__ import annotations
@@ -18,8 +18,9 @@ import sys
 import tempfile
 import time
 
-from csot_bench.data.generate import GenerateConfig, generate
-from csot_bench.data.workers import DEFAULT_COLLECTOR, load_collector_class
+from csot_bench.data.generate import generate
+from csot_bench.data.generate_config import DEFAULT_COLLECTOR, GenerateConfig
+from csot_bench.data.workers import load_collector_class
 
 
 def _cpu_seconds() -> float:
@@ -69,7 +70,8 @@ def main() -> int:
     except (ImportError, AttributeError) as exc:
         print(
             f"cannot load collector {ns.collector} ({exc}); pass --collector "
-            "csot_bench.data.testing:RandomActionCollector to time the pipeline without experts",
+            "tests.data.fakes:RandomActionCollector (with the repository root on PYTHONPATH) to time the pipeline "
+            "without experts",
             file=sys.stderr,
         )
         return 2

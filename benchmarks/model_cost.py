@@ -1,4 +1,4 @@
-"""Cost of TriRelVLA (paper Table 7 and the issue's goals): parameters, forward FLOPs, latency, peak memory.
+"""Cost of TriRelVLA (cf. paper Table 7): parameters, forward FLOPs, latency, peak memory.
 
     .venv/bin/python benchmarks/model_cost.py [--json cost.json] [--calls 100]
 
@@ -34,7 +34,7 @@ import torch  # noqa: E402
 from torch.utils._python_dispatch import TorchDispatchMode  # noqa: E402
 from torch.utils.flop_counter import FlopCounterMode  # noqa: E402
 
-from trirelvla_agent.backbones import set_attention  # noqa: E402
+from trirelvla_agent.policies.common.backbones import set_attention  # noqa: E402
 from trirelvla_agent.policies.trirelvla import ABLATIONS, TriRelVLAConfig  # noqa: E402
 from trirelvla_agent.policies.trirelvla.modeling_trirelvla import TriRelVLAPolicy  # noqa: E402
 

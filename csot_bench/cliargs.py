@@ -8,7 +8,8 @@ written), and `run_command` gives every command the same error style:
     csot-train: unknown agent 'foo'; registered: [...]
 
 instead of a traceback for what a user typed wrong (a `UsageError` or a `ValueError` raised while the command
-checks its input).
+checks its input). A parser made with `ArgumentParser` (and its subparsers) reports its own errors the same way
+when it parses inside `run_command`: one line naming the (sub)command, exit status 2.
 """
 
 from __future__ import annotations
@@ -22,16 +23,58 @@ import sys
 import textwrap
 import types
 import typing
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any
 
 
 class UsageError(ValueError):
-    """What the user asked for cannot be done; the message says why and what would work."""
+    """What the user asked for cannot be done; the message says why and what would work.
+
+    `prog` (optional) names the (sub)command that rejected it, for `run_command`'s message.
+    """
+
+    def __init__(self, message: str = "", prog: str | None = None) -> None:
+        super().__init__(message)
+        self.prog = prog
+
+
+def _format_default(value: Any) -> str:
+    if isinstance(value, (tuple, list)):
+        return " ".join(str(v) for v in value)
+    return str(value)
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """Keeps the description's layout and appends each option's default to its help."""
+    """Keeps the description's layout and appends each option's default to its help.
+
+    Not appended: a default the help already states (`(default: ...)` in its text), a default of None (not
+    given) or empty, and the default of a plain flag (`store_true`). Sequences are shown as their values, a
+    `--x/--no-x` option's default as the flag that is in effect.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "%(default)" in text or "(default" in text:
+            return text
+        if isinstance(action, argparse.BooleanOptionalAction) and isinstance(action.default, bool):
+            return f"{text} (default: {action.option_strings[0 if action.default else 1]})"
+        if action.default in (None, "", [], (), argparse.SUPPRESS) or action.nargs == 0:
+            return text
+        if not action.option_strings and action.nargs not in (argparse.OPTIONAL, argparse.ZERO_OR_MORE):
+            return text
+        return f"{text} (default: {_format_default(action.default).replace('%', '%%')})"
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """An argparse parser for `run_command`: a command-line error raises `UsageError` (printed as one line,
+    `prog: message`, exit status 2) instead of printing the usage and exiting; `HelpFormatter` by default.
+    Its subparsers are of this class too."""
+
+    def __init__(self, *args: Any, formatter_class: type = HelpFormatter, **kwargs: Any) -> None:
+        super().__init__(*args, formatter_class=formatter_class, **kwargs)
+
+    def error(self, message: str) -> typing.NoReturn:
+        raise UsageError(f"{message} (see {self.prog} --help)", prog=self.prog)
 
 
 def field_docs(cls: type) -> dict[str, str]:
@@ -80,23 +123,32 @@ def add_dataclass_arguments(
     *,
     skip: Iterable[str] = (),
     required: Iterable[str] = (),
+    choices: Mapping[str, Iterable[Any]] | None = None,
 ) -> None:
     """Add `--field-name` for every init field of dataclass `cls` except `skip`.
 
     Types: `bool` -> `--x/--no-x`; `int`, `float`, `str` (optionally `| None`); `tuple[T, ...]` / `list[T]` ->
-    one or more values. A field's `metadata["choices"]` restricts its values and `metadata["help"]` overrides
-    its docstring. Fields in `required` must be given on the command line.
+    one or more values. A field's `metadata["choices"]` restricts its values, `metadata["metavar"]` names its
+    value in the usage (the choices are then listed in the help) and `metadata["help"]` overrides its docstring
+    (both plain text: a `%` needs no escaping). `choices` maps field names to allowed values known only when the
+    parser is built (a registry's names), overriding the metadata. Fields in `required` must be given on the
+    command line.
     """
-    skip, required = set(skip), set(required)
+    skip, required, choices_of = set(skip), set(required), dict(choices or {})
     hints = typing.get_type_hints(cls)
     docs = field_docs(cls)
     for f in dataclasses.fields(cls):
         if not f.init or f.name in skip:
             continue
         tp, _ = _strip_optional(hints[f.name])
-        kwargs: dict[str, Any] = {"dest": f.name, "help": f.metadata.get("help", docs.get(f.name, ""))}
-        if "choices" in f.metadata:
-            kwargs["choices"] = list(f.metadata["choices"])
+        text = f.metadata.get("help", docs.get(f.name, ""))
+        choices = f.metadata.get("choices") if f.name not in choices_of else choices_of[f.name]
+        choices = None if choices is None else list(choices)
+        if choices is not None and f.metadata.get("metavar"):  # the metavar hides the choices: name them
+            text = f"{text} Choices: {', '.join(map(str, choices))}."
+        kwargs: dict[str, Any] = {"dest": f.name, "help": text.replace("%", "%%")}
+        if choices is not None:
+            kwargs["choices"] = choices
         if f.metadata.get("metavar"):
             kwargs["metavar"] = f.metadata["metavar"]
         origin = typing.get_origin(tp)
@@ -156,9 +208,12 @@ def check_fields(cls: type, keys: Iterable[str], option: str) -> None:
 
 
 def run_command(prog: str, fn: Callable[[], int | None], errors: tuple[type[BaseException], ...] = ()) -> int:
-    """Run `fn`; a UsageError, ValueError or one of `errors` prints `prog: message` and returns 2."""
+    """Run `fn`; a UsageError, ValueError or one of `errors` prints `prog: message` and returns 2.
+
+    A UsageError that names its own `prog` (one from `ArgumentParser`, e.g. of a subcommand) is printed with it.
+    """
     try:
         return int(fn() or 0)
     except (UsageError, ValueError, *errors) as exc:
-        print(f"{prog}: {exc}", file=sys.stderr)
+        print(f"{getattr(exc, 'prog', None) or prog}: {exc}", file=sys.stderr)
         return 2

@@ -14,6 +14,9 @@ from typing import Any
 import numpy as np
 from torch.utils.data import Dataset
 
+DEPTH_SUFFIXES = ("_depth", "_intrinsics", "_extrinsics")
+"""Observation keys that a dataset has only when written with `csot-generate --depth`."""
+
 
 class DemoWindowDataset(Dataset):
     """Windows (demo_idx, t) of every frame of every demo.
@@ -23,7 +26,7 @@ class DemoWindowDataset(Dataset):
         action_horizon: Actions per window (the policy's chunk size).
         obs_horizon: Observation frames per window; 1 gives arrays without the history dim.
         keys: Observation keys to read (None: all), or a function of the files' keys that returns them.
-            Missing ones raise a ValueError naming them.
+            Missing ones raise a ValueError naming them (and `csot-generate --depth` for depth keys).
         max_windows: Keep only the first N windows (tests, overfitting checks).
     """
 
@@ -43,8 +46,11 @@ class DemoWindowDataset(Dataset):
         if keys is not None:
             missing = sorted(set(keys) - set(self.reader.obs_keys))
             if missing:
+                hint = ""
+                if any(k.endswith(DEPTH_SUFFIXES) for k in missing):
+                    hint = "; depth and camera parameters are stored by csot-generate --depth"
                 raise ValueError(
-                    f"dataset {list(paths)} lacks observation keys {missing} (has {list(self.reader.obs_keys)})"
+                    f"dataset {list(paths)} lacks observation keys {missing} (has {list(self.reader.obs_keys)}){hint}"
                 )
         self.keys = None if keys is None else list(keys)
         self.obs_horizon, self.action_horizon = obs_horizon, action_horizon

@@ -4,7 +4,7 @@ Per episode the harness calls `seed(s)` (a seed derived from `--seed`, the list 
 result depends neither on sharding nor on which worker ran it), then `reset()`, then `bind(env)` for privileged
 agents only, then `act(obs)` once per step until the episode ends.
 
-What `obs` holds (protocol, section "Evaluation and leaderboard" of DESIGN.md):
+What `obs` holds (the evaluation protocol; README.md, section "Evaluation"):
 - non-privileged, `obs_mode` "rgb" / "rgbd": the env's observation dict without any `<cam>_mask` key: `<cam>_rgb`,
   `proprio`, `instruction` and, for "rgbd", `<cam>_depth`, `<cam>_intrinsics`, `<cam>_extrinsics`.
 - non-privileged, `obs_mode` "state": no images at all, only `{"proprio": (15,), "instruction": str}` (the

@@ -1,4 +1,4 @@
-"""Demonstration datasets: generation (`csot-generate`), reading, replay and inspection (issue #3)."""
+"""Demonstration datasets: generation (`csot-generate`), reading, replay and inspection."""
 
 from csot_bench.data.reader import DemoFileError, DemoReader, DemoRef
 

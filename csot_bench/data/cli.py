@@ -20,6 +20,7 @@ from typing import Any
 import h5py
 import numpy as np
 
+from csot_bench.cliargs import ArgumentParser, UsageError, run_command
 from csot_bench.data import schema
 from csot_bench.data.reader import DemoFileError, DemoReader
 
@@ -103,7 +104,10 @@ def show(path: str, demo: int, out: str | None = None, num_frames: int = 8, fps:
 
     with DemoReader([path]) as reader:
         if not 0 <= demo < len(reader.demos):
-            raise IndexError(f"{path} has {len(reader.demos)} demos; --demo {demo} is out of range")
+            raise IndexError(
+                f"{path} has {len(reader.demos)} demos (indices 0 to {len(reader.demos) - 1}); "
+                f"--demo {demo} is out of range"
+            )
         ref = reader.demos[demo]
         cameras = [k[: -len("_rgb")] for k in reader.obs_keys if k.endswith("_rgb")]
         keys = [k for c in cameras for k in (f"{c}_rgb", f"{c}_mask")]
@@ -122,28 +126,47 @@ def show(path: str, demo: int, out: str | None = None, num_frames: int = 8, fps:
     return out
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of `csot-data`; returns the exit status."""
-    p = argparse.ArgumentParser(prog="csot-data", description="Inspect CSOT-Bench demonstration datasets.")
-    sub = p.add_subparsers(dest="command", required=True)
-    pi = sub.add_parser("info", help="counts per task, split and factor")
-    pi.add_argument("paths", nargs="+")
+def build_parser() -> argparse.ArgumentParser:
+    """Command-line parser of `csot-data` and its subcommands."""
+    p = ArgumentParser(prog="csot-data", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True, title="subcommands", metavar="COMMAND")
+    pi = sub.add_parser(
+        "info",
+        help="counts per task, split and factor",
+        description="Demos and frames per task, split and factor value of one or more dataset files.",
+    )
+    pi.add_argument("paths", nargs="+", metavar="PATH", help="dataset file (HDF5, as written by csot-generate)")
     pi.add_argument("--verify", action="store_true", help="read every frame (checksums included)")
-    ps = sub.add_parser("show", help="PNG strip or MP4 of one demo with masks overlaid")
-    ps.add_argument("path")
+    ps = sub.add_parser(
+        "show",
+        help="PNG strip or MP4 of one demo with masks overlaid",
+        description="The views of one demo with their label masks overlaid in fixed colours, and a legend.",
+    )
+    ps.add_argument("path", help="dataset file (HDF5, as written by csot-generate)")
     ps.add_argument("--demo", type=int, required=True, help="demo index (0-based position in the file)")
-    ps.add_argument("--out", default=None, help="FILE.png or FILE.mp4 (default: PATH_demo_N.png)")
+    ps.add_argument("--out", default=None, help="FILE.png or FILE.mp4 (default: PATH_demo_N.png beside PATH)")
     ps.add_argument("--frames", type=int, default=8, help="frames in a PNG strip")
-    ns = p.parse_args(argv)
-    try:
-        if ns.command == "info":
-            print(info(ns.paths, ns.verify))
-        else:
-            print(f"wrote {show(ns.path, ns.demo, ns.out, ns.frames)}")
-    except (DemoFileError, OSError, IndexError) as exc:
-        print(f"csot-data: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of `csot-data`; returns the exit status (2: a user error, printed as one line)."""
+    parser = build_parser()
+
+    def run_info(ns: argparse.Namespace) -> None:
+        print(info(ns.paths, ns.verify))
+
+    def run_show(ns: argparse.Namespace) -> None:
+        if ns.frames < 1:
+            raise UsageError(f"--frames must be >= 1, got {ns.frames}")
+        print(f"wrote {show(ns.path, ns.demo, ns.out, ns.frames)}")
+
+    def run() -> int:
+        ns = parser.parse_args(argv)
+        fn = run_info if ns.command == "info" else run_show
+        return run_command(f"csot-data {ns.command}", lambda: fn(ns), errors=(DemoFileError, OSError, IndexError))
+
+    return run_command("csot-data", run)
 
 
 if __name__ == "__main__":

@@ -81,6 +81,10 @@ def explain_open_error(path: str, exc: BaseException) -> tuple[str | None, str]:
 
     For a truncated file with a demo index, the first demo with data past the end is named, with the rest.
     """
+    if not os.path.exists(path):
+        return None, "no such file"
+    if os.path.isdir(path):
+        return None, "is a directory, not a dataset file"
     match = _TRUNCATED.search(str(exc))
     if not match:
         return None, f"cannot be opened as HDF5, corrupt or not an HDF5 file ({exc})"

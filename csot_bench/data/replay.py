@@ -18,6 +18,7 @@ from typing import Any
 import h5py
 import numpy as np
 
+from csot_bench.cliargs import ArgumentParser, run_command
 from csot_bench.data import schema
 from csot_bench.data.reader import DemoFileError, DemoReader
 
@@ -99,12 +100,21 @@ def replay_file(
 
     Returns:
         Demo key -> Divergence.
+
+    Raises:
+        DemoFileError: if the file is not a readable dataset.
+        ValueError: if a demo index is out of range.
     """
     out: dict[str, Divergence] = {}
     with DemoReader([path]) as reader:
+        n = len(reader.demos)
+        indices = list(range(n) if demos is None else demos)
+        bad = [i for i in indices if not -n <= i < n]
+        if bad:
+            raise ValueError(f"{path} has {n} demos (indices 0 to {n - 1}); --demos {bad} is out of range")
         env = make_env(path)
         try:
-            for i in range(len(reader.demos)) if demos is None else demos:
+            for i in indices:
                 ref = reader.demos[i]
                 data = reader.read_demo(i, keys=())
                 div = compare_states(data[schema.STATES], replay_states(env, ref.spec, data[schema.ACTIONS]), atol)
@@ -117,28 +127,43 @@ def replay_file(
     return out
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of `csot-replay`; exit status 1 if any demo diverges, 2 on a bad file."""
-    p = argparse.ArgumentParser(prog="csot-replay", description=__doc__.splitlines()[0])
-    p.add_argument("path", help="dataset file")
-    p.add_argument("--demos", type=int, nargs="+", default=None, help="demo indices (default: all)")
-    p.add_argument("--atol", type=float, default=1e-9, help="tolerated absolute state difference")
-    ns = p.parse_args(argv)
-    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-    try:
-        results = replay_file(ns.path, ns.demos, ns.atol)
-    except (DemoFileError, OSError) as exc:
-        print(f"csot-replay: error: {exc}", file=sys.stderr)
-        return 2
-    print(f"{'demo':12s} {'steps':>6s} {'max |diff|':>12s}  first diverging step")
-    for key, div in results.items():
-        print(f"{key:12s} {div.steps:6d} {div.max_abs:12.3g}  {'-' if div.ok else div.first_step}")
-    bad = [k for k, d in results.items() if not d.ok]
-    print(
-        f"{len(results) - len(bad)}/{len(results)} demos reproduced within atol={ns.atol:g}"
-        + (f"; diverged: {', '.join(bad)}" if bad else "")
+def build_parser() -> argparse.ArgumentParser:
+    """Command-line parser of `csot-replay`."""
+    p = ArgumentParser(prog="csot-replay", description=__doc__)
+    p.add_argument("path", help="dataset file (HDF5, as written by csot-generate)")
+    p.add_argument(
+        "--demos",
+        type=int,
+        nargs="+",
+        default=None,
+        metavar="N",
+        help="demo indices: 0-based positions in the file's demo list (default: all)",
     )
-    return 1 if bad else 0
+    p.add_argument(
+        "--atol", type=float, default=1e-9, help="largest absolute state difference that still counts as reproduced"
+    )
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of `csot-replay`; exit status 1 if any demo diverges, 2 on a user error (a bad file, say)."""
+    parser = build_parser()
+
+    def run() -> int:
+        ns = parser.parse_args(argv)
+        logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+        results = replay_file(ns.path, ns.demos, ns.atol)
+        print(f"{'demo':12s} {'steps':>6s} {'max |diff|':>12s}  first diverging step")
+        for key, div in results.items():
+            print(f"{key:12s} {div.steps:6d} {div.max_abs:12.3g}  {'-' if div.ok else div.first_step}")
+        bad = [k for k, d in results.items() if not d.ok]
+        print(
+            f"{len(results) - len(bad)}/{len(results)} demos reproduced within atol={ns.atol:g}"
+            + (f"; diverged: {', '.join(bad)}" if bad else "")
+        )
+        return 1 if bad else 0
+
+    return run_command("csot-replay", run, errors=(DemoFileError, OSError))
 
 
 if __name__ == "__main__":

@@ -21,11 +21,10 @@ from csot_bench.data import schema, staging, writer
 from csot_bench.parallel import single_threaded_children
 
 if TYPE_CHECKING:
-    from csot_bench.data.generate import GenerateConfig
+    from csot_bench.data.generate_config import GenerateConfig
 
 logger = logging.getLogger(__name__)
 
-DEFAULT_COLLECTOR = "csot_bench.experts.collect:DemoCollector"
 _MAX_IN_FLIGHT_PER_WORKER = 2
 
 _collector: Any = None
@@ -36,13 +35,6 @@ def load_collector_class(spec: str) -> type:
     """Import `module:Class`."""
     module, _, name = spec.partition(":")
     return getattr(importlib.import_module(module), name)
-
-
-def suite_tasks(suite: str, split: str, level: int) -> list[str]:
-    """Task names of a suite's split at a level (`csot_bench.suites.suite_tasks`)."""
-    from csot_bench.suites import suite_tasks as tasks_of
-
-    return tasks_of(suite, split, level)
 
 
 def canonical_spec(spec: Any, task: str) -> str:

@@ -1,5 +1,1 @@
-"""Gymnasium environments of CSOT-Bench (`import csot_bench` registers them)."""
-
-from csot_bench.envs.registration import SUITE_IDS
-
-__all__ = ["SUITE_IDS"]
+"""Gymnasium environments of CSOT-Bench (`import csot_bench` registers them; `csot_bench.suites` lists them)."""

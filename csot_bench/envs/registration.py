@@ -1,27 +1,66 @@
-"""Every `register()` call of CSOT-Bench, and nothing else."""
+"""The four core suites (Scene, Object, Task, Compound): their entries in `csot_bench.suites`, which also
+registers their ids `CSOT/Scene-v0`, `CSOT/Object-v0`, `CSOT/Task-v0` and `CSOT/Compound-v0`."""
 
 from __future__ import annotations
 
-from gymnasium.envs.registration import register, registry
+import functools
 
-from csot_bench.external.registration import register_external_envs
+from csot_bench.episodes.lists import EPISODE_LIST_VERSION, LIST_DIR
+from csot_bench.episodes.store import ListStore
+from csot_bench.factors import pools
+from csot_bench.labels import ACTION_DIM
+from csot_bench.spec import EpisodeSpec
+from csot_bench.suites import Suite, register_suite
 
-SUITE_IDS = {"scene": "CSOT/Scene-v0", "object": "CSOT/Object-v0", "task": "CSOT/Task-v0", "compound": "CSOT/Compound-v0"}
 MAX_EPISODE_STEPS = 200
 """The longest task step limit; each episode also ends at its own task's limit (`EpisodeSpec.max_steps`)."""
+LIST_SEED = 20261212
+"""Seed of the core suites' episode lists (with the suite's position in the table)."""
+EPISODES_PER_TASK = 10
+"""Episodes of each task in each core list."""
+
+_LISTS = ListStore(LIST_DIR, EpisodeSpec.from_dict, f"episode lists {EPISODE_LIST_VERSION}")
 
 
-def register_envs() -> None:
-    for suite, env_id in SUITE_IDS.items():
-        if env_id in registry:
-            continue
-        register(
-            id=env_id,
+def _split_tasks(axes: tuple[str, ...], split: str, level: int) -> tuple[str, ...]:
+    """Tasks a core suite's split can draw (the Task axis at test time only has tasks with held-out combinations)."""
+    from csot_bench.tasks import TASKS  # the task table loads MuJoCo: not at `import csot_bench`
+
+    if split == "train" or "task" not in axes:
+        return tuple(TASKS)
+    held = pools.TASK_HELD_OUT[level]
+    if level == 1:
+        names = {t for t, _ in held["skill_object"]}
+    elif level == 2:
+        names = {t for t, _ in held["skill_relation"]}
+    else:
+        names = {t.name for t in TASKS.values() if set(held["relation"]) & set(t.relations)}
+    return tuple(t for t in TASKS if t in names)
+
+
+_CORE = (
+    ("scene", "CSOT/Scene-v0", ("scene",), "Scene"),
+    ("object", "CSOT/Object-v0", ("object",), "Object"),
+    ("task", "CSOT/Task-v0", ("task",), "Task"),
+    ("compound", "CSOT/Compound-v0", ("scene", "object", "task"), "Compound"),
+)
+"""(name, env id, shifted axes, title) of each core suite; the position seeds its lists, so it is fixed."""
+
+for _index, (_name, _env_id, _axes, _title) in enumerate(_CORE):
+    register_suite(
+        Suite(
+            name=_name,
+            env_id=_env_id,
             entry_point="csot_bench.envs.suite:SuiteEnv",
             max_episode_steps=MAX_EPISODE_STEPS,
-            kwargs={"suite": suite, "split": "train"},
+            axes=_axes,
+            tasks=functools.partial(_split_tasks, _axes),
+            store=_LISTS,
+            list_seed=(LIST_SEED, _index),
+            episodes_per_task=EPISODES_PER_TASK,
+            collector="csot_bench.experts.collect:DemoCollector",
+            action_dim=ACTION_DIM,
+            title=_title,
+            kwargs={"suite": _name, "split": "train"},
         )
-
-
-register_envs()
-register_external_envs()  # CSOT/MetaWorld-Scene-v0, CSOT/Fetch-Scene-v0 (their packages load only on make)
+    )

@@ -19,9 +19,16 @@ STATE_DIM = labels.PROPRIO_DIM + 2 * 7 + len(TASKS) + len(STATE_RELATIONS)
 relation one-hot."""
 
 
-def observation_space(obs_mode: str, cameras: tuple[str, ...], size: int) -> spaces.Space:
+def observation_space(
+    obs_mode: str,
+    cameras: tuple[str, ...],
+    size: int,
+    proprio_dim: int = labels.PROPRIO_DIM,
+    state_dim: int = STATE_DIM,
+) -> spaces.Space:
+    """The observation space of an env in `obs_mode` rendering `cameras` at `size` px (defaults: the core suites')."""
     if obs_mode == "state":
-        return spaces.Box(-np.inf, np.inf, (STATE_DIM,), np.float32)
+        return spaces.Box(-np.inf, np.inf, (state_dim,), np.float32)
     entries: dict[str, spaces.Space] = {}
     for cam in cameras:
         entries[f"{cam}_rgb"] = spaces.Box(0, 255, (size, size, 3), np.uint8)
@@ -30,7 +37,7 @@ def observation_space(obs_mode: str, cameras: tuple[str, ...], size: int) -> spa
             entries[f"{cam}_depth"] = spaces.Box(0.0, np.inf, (size, size), np.float32)
             entries[f"{cam}_intrinsics"] = spaces.Box(-np.inf, np.inf, (3, 3), np.float32)
             entries[f"{cam}_extrinsics"] = spaces.Box(-np.inf, np.inf, (4, 4), np.float32)
-    entries["proprio"] = spaces.Box(-np.inf, np.inf, (labels.PROPRIO_DIM,), np.float32)
+    entries["proprio"] = spaces.Box(-np.inf, np.inf, (proprio_dim,), np.float32)
     entries["instruction"] = spaces.Text(max_length=INSTRUCTION_MAX_LENGTH, min_length=1, charset=INSTRUCTION_CHARSET)
     return spaces.Dict(entries)
 

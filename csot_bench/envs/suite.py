@@ -1,5 +1,8 @@
 """SuiteEnv: one CSOT-Bench suite (Scene, Object, Task or Compound axis) as a gymnasium environment.
 
+The constructor keywords, rendering, state and pickling that every CSOT env shares are described in
+`csot_bench.envs.base`; this module adds the suite's own spaces, episodes and success conditions.
+
 ## Action space
 `Box(-1, 1, (7,), float32)`, applied at 20 Hz (25 physics steps of 2 ms):
 
@@ -54,67 +57,66 @@ from __future__ import annotations
 import collections
 from typing import Any
 
-import gymnasium as gym
 import mujoco
 import numpy as np
 
 from csot_bench import labels
 from csot_bench.envs import spaces as obs_spaces
-from csot_bench.episodes.sampler import SUITES, sample_episode, suite_tasks
-from csot_bench.episodes.spec import EpisodeSpec
+from csot_bench.envs.base import CSOTEnv, check_choice
+from csot_bench.episodes.sampler import sample_episode
 from csot_bench.factors import pools
 from csot_bench.sim.controller import EEDeltaController
-from csot_bench.sim.renderer import Renderer
 from csot_bench.sim.scene import CAMERA_FOVY, SUBSTEPS, SceneModel
 from csot_bench.sim.state import SimView
+from csot_bench.spec import EpisodeSpec
+from csot_bench.suites import get_suite, suite_names
 from csot_bench.tasks import TASKS
 
-OBS_MODES = ("rgb", "rgbd", "state")
 WRIST_FOVY = 75.0
 
-def _choice(name: str, value, valid) -> None:
-    if value not in valid:
-        raise ValueError(f"unknown {name} {value!r}; valid values: {list(valid)}")
 
-
-class SuiteEnv(gym.Env):
-    """A CSOT-Bench suite; see the module docstring for spaces, randomizations and success conditions."""
+class SuiteEnv(CSOTEnv):
+    """A CSOT-Bench suite; see the module docstring for spaces, randomizations and success conditions, and
+    `csot_bench.envs.base` for the keywords, state and pickling every CSOT env shares."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
+    CAMERAS = labels.CAMERAS
 
-    def __init__(self, suite: str = "scene", split: str = "train", task: str | None = None, level: int = 2,
-                 image_size: int = 128, cameras: tuple[str, ...] | list[str] = labels.DEFAULT_CAMERAS,
-                 obs_mode: str = "rgb", render_mode: str | None = None, model_cache: int = 4):
-        _choice("suite", suite, SUITES)
-        _choice("split", split, pools.SPLITS)
-        _choice("level", level, pools.LEVELS)
-        _choice("obs_mode", obs_mode, OBS_MODES)
-        _choice("render_mode", render_mode, (None, "rgb_array"))
-        if not isinstance(image_size, int) or not 16 <= image_size <= 1024:
-            raise ValueError(f"image_size must be an int in [16, 1024], got {image_size!r}")
-        cameras = tuple(cameras)
-        for cam in cameras:
-            _choice("camera", cam, labels.CAMERAS)
-        if obs_mode != "state" and (not cameras or len(set(cameras)) != len(cameras)):
-            raise ValueError(f"cameras must be distinct names from {list(labels.CAMERAS)}, got {list(cameras)}")
-        self.tasks = suite_tasks(suite, split, level)
+    def __init__(
+        self,
+        suite: str = "scene",
+        split: str = "train",
+        task: str | None = None,
+        level: int = 2,
+        image_size: int = 128,
+        cameras: tuple[str, ...] | list[str] = labels.DEFAULT_CAMERAS,
+        obs_mode: str = "rgb",
+        render_mode: str | None = None,
+        model_cache: int = 4,
+    ):
+        check_choice("suite", suite, suite_names(external=False))
+        super().__init__(
+            split=split,
+            level=level,
+            image_size=image_size,
+            cameras=cameras,
+            obs_mode=obs_mode,
+            render_mode=render_mode,
+            suite=suite,
+            task=task,
+            model_cache=model_cache,
+        )
+        self.tasks = get_suite(suite).tasks(split, level)
         if task is not None:
-            _choice(f"task for {suite}/{split}/level {level}", task, self.tasks)
-        self._kwargs = dict(suite=suite, split=split, task=task, level=level, image_size=image_size,
-                            cameras=list(cameras), obs_mode=obs_mode, render_mode=render_mode, model_cache=model_cache)
-        self.suite, self.split, self.task, self.level = suite, split, task, level
-        self.image_size, self.cameras, self.obs_mode, self.render_mode = image_size, cameras, obs_mode, render_mode
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (labels.ACTION_DIM,), np.float32)
-        self.observation_space = obs_spaces.observation_space(obs_mode, cameras, image_size)
+            check_choice(f"task for {suite}/{split}/level {level}", task, self.tasks)
+        self.suite, self.task = suite, task
         self._models: collections.OrderedDict[tuple, tuple[SceneModel, mujoco.MjData]] = collections.OrderedDict()
         self._model_cache = model_cache
-        self._renderer: Renderer | None = None
         self.episode: EpisodeSpec | None = None
         self.scene: SceneModel | None = None
         self.data: mujoco.MjData | None = None
         self.view: SimView | None = None
         self.controller: EEDeltaController | None = None
-        self._t = 0
 
     # --- building and resetting -------------------------------------------------------------------------
     def _scene_for(self, episode: EpisodeSpec) -> tuple[SceneModel, mujoco.MjData]:
@@ -132,14 +134,11 @@ class SuiteEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        options = options or {}
-        unknown = set(options) - {"episode"}
-        if unknown:
-            raise ValueError(f"unknown reset options {sorted(unknown)}; valid: ['episode']")
+        options = self._check_reset_options(options)
         if "episode" in options:
             episode = options["episode"]
             episode = episode if isinstance(episode, EpisodeSpec) else EpisodeSpec.from_dict(episode)
-            _choice("episode task", episode.task, TASKS)
+            check_choice("episode task", episode.task, TASKS)
         else:
             episode_seed = int(self.np_random.integers(2**31 - 1))
             episode = sample_episode(self.np_random, self.suite, self.split, self.level, self.task, episode_seed)
@@ -148,7 +147,9 @@ class SuiteEnv(gym.Env):
         self.scene.apply(episode, self.data)
         self.view = SimView(self.scene, self.data)
         s = self.scene
-        self.controller = EEDeltaController(s.model, s.arm_qpos, s.arm_dof, s.grip_site, s.arm_act, s.finger_act, s.home_qpos)
+        self.controller = EEDeltaController(
+            s.model, s.arm_qpos, s.arm_dof, s.grip_site, s.arm_act, s.finger_act, s.home_qpos
+        )
         self._t = 0
         self._task = TASKS[episode.task]
         self._episode_json, self._factors = episode.to_json(), episode_factors(episode)
@@ -162,18 +163,12 @@ class SuiteEnv(gym.Env):
 
     # --- stepping ------------------------------------------------------------------------------------------
     def step(self, action):
-        if self.episode is None:
-            raise RuntimeError("call reset() before step()")
-        action = np.asarray(action, dtype=np.float64)
-        if action.shape != (labels.ACTION_DIM,):
-            raise ValueError(f"action must have shape ({labels.ACTION_DIM},), got {action.shape}")
-        if not np.isfinite(action).all():
-            raise ValueError(f"action has non-finite entries at indices {np.flatnonzero(~np.isfinite(action)).tolist()}")
-        action = np.clip(action, -1.0, 1.0)
+        action = np.clip(self._check_action(action), -1.0, 1.0)
         before, warnings = self.get_state(mujoco.mjtState.mjSTATE_INTEGRATION), self.view.instability_count()
         self.controller.apply(self.data, action)
         mujoco.mj_step(self.scene.model, self.data, SUBSTEPS)
-        mujoco.mj_forward(self.scene.model, self.data)  # positions and contacts of the new state, not the last substep's
+        # positions and contacts of the new state, not the last substep's
+        mujoco.mj_forward(self.scene.model, self.data)
         self.view.invalidate()
         self._t += 1
         if self.view.unstable(warnings):
@@ -184,94 +179,53 @@ class SuiteEnv(gym.Env):
         return self._observation(), float(success), success, truncated, self._info(success, False)
 
     # --- observations --------------------------------------------------------------------------------------
-    def _ensure_renderer(self) -> Renderer:
-        if self._renderer is None:
-            self._renderer = Renderer(self.image_size, self.image_size)
-        self._renderer.bind(self.scene.model)
-        return self._renderer
+    def _physics(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        return self.scene.model, self.data
+
+    def _camera_id(self, cam: str) -> int:
+        return self.scene.cam_ids[cam]
+
+    def _geom_labels(self) -> np.ndarray:
+        return self.scene.geom_labels
+
+    def _camera_fovy(self, cam: str, cam_id: int) -> float:
+        return WRIST_FOVY if cam == "wrist" else CAMERA_FOVY
+
+    def _physics_changed(self) -> None:
+        self.view.invalidate()
 
     def _observation(self):
         episode, view = self.episode, self.view
         if self.obs_mode == "state":
-            return obs_spaces.state_vector(view, episode.task, episode.relation, len(episode.objects) > 1
-                                           and episode.objects[1].role == "reference")
-        renderer = self._ensure_renderer()
-        obs: dict[str, Any] = {}
-        depth = self.obs_mode == "rgbd"
-        for cam in self.cameras:
-            cam_id = self.scene.cam_ids[cam]
-            rgb, mask, depth_m = renderer.render(self.data, cam_id, self.scene.geom_labels, depth=depth)
-            obs[f"{cam}_rgb"], obs[f"{cam}_mask"] = rgb, mask
-            if depth:
-                obs[f"{cam}_depth"] = depth_m
-                obs[f"{cam}_intrinsics"] = renderer.intrinsics(WRIST_FOVY if cam == "wrist" else CAMERA_FOVY)
-                obs[f"{cam}_extrinsics"] = renderer.extrinsics(self.data, cam_id)
+            return obs_spaces.state_vector(
+                view,
+                episode.task,
+                episode.relation,
+                len(episode.objects) > 1 and episode.objects[1].role == "reference",
+            )
+        obs = self._camera_observations()
         obs["proprio"] = view.proprio()
         obs["instruction"] = episode.instruction
         return obs
 
     def _info(self, success: bool, unstable: bool) -> dict[str, Any]:
         episode = self.episode
-        info = {"success": bool(success), "is_success": bool(success), "task": episode.task,
-                "relation": episode.relation, "instruction": episode.instruction, "step": self._t,
-                "episode_spec": self._episode_json, "factors": dict(self._factors)}
+        info = {
+            "success": bool(success),
+            "is_success": bool(success),
+            "task": episode.task,
+            "relation": episode.relation,
+            "instruction": episode.instruction,
+            "step": self._t,
+            "episode_spec": self._episode_json,
+            "factors": dict(self._factors),
+        }
         if unstable:
             info["physics_unstable"] = True
         return info
 
-    def render(self):
-        if self.render_mode != "rgb_array" or self.episode is None:
-            return None
-        rgb, _, _ = self._ensure_renderer().render(self.data, self.scene.cam_ids["agentview"])
-        return rgb
-
-    # --- state, pickling, closing ---------------------------------------------------------------------------
-    def get_state(self, spec: int = mujoco.mjtState.mjSTATE_FULLPHYSICS) -> np.ndarray:
-        """The full physics state (time, qpos, qvel, act, ...) as float64, for demos and replay."""
-        m, d = self.scene.model, self.data
-        state = np.empty(mujoco.mj_stateSize(m, spec))
-        mujoco.mj_getState(m, d, state, spec)
-        return state
-
-    def set_state(self, state: np.ndarray, spec: int = mujoco.mjtState.mjSTATE_FULLPHYSICS) -> None:
-        """Set a state of `get_state` (same episode) and recompute derived quantities."""
-        m, d = self.scene.model, self.data
-        size = mujoco.mj_stateSize(m, spec)
-        state = np.asarray(state, dtype=np.float64)
-        if state.shape != (size,):
-            raise ValueError(f"state must have shape ({size},) for this episode, got {state.shape}")
-        mujoco.mj_setState(m, d, state, spec)
-        mujoco.mj_forward(m, d)
-        self.view.invalidate()
-
-    def __getstate__(self):
-        snapshot = None
-        if self.episode is not None:
-            snapshot = {"episode": self.episode.to_dict(), "t": self._t,
-                        "integration": self.get_state(mujoco.mjtState.mjSTATE_INTEGRATION),
-                        "warmstart": self.get_state(mujoco.mjtState.mjSTATE_WARMSTART)}
-        rng = self._np_random.bit_generator.state if self._np_random is not None else None
-        return {"kwargs": self._kwargs, "snapshot": snapshot, "rng": rng}
-
-    def __setstate__(self, state):
-        self.__init__(**state["kwargs"])
-        if state["rng"] is not None:
-            self._np_random = np.random.Generator(np.random.PCG64())
-            self._np_random.bit_generator.state = state["rng"]
-        snap = state["snapshot"]
-        if snap is not None:
-            rng = self._np_random
-            self.reset(options={"episode": snap["episode"]})
-            self._np_random = rng
-            self.set_state(snap["integration"], mujoco.mjtState.mjSTATE_INTEGRATION)
-            # mj_forward in set_state overwrote the solver's warm start: put the saved one back
-            mujoco.mj_setState(self.scene.model, self.data, snap["warmstart"], mujoco.mjtState.mjSTATE_WARMSTART)
-            self._t = snap["t"]
-
     def close(self):
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        super().close()
         self._models.clear()
 
 
@@ -279,10 +233,19 @@ def episode_factors(episode: EpisodeSpec) -> dict[str, Any]:
     """Flat factor values of an episode (for per-factor breakdowns of results)."""
     target = episode.objects[0]
     factors = {f"scene.{k}": v for k, v in episode.scene.__dict__.items()}
-    factors.update({"object.category": target.category, "object.scale": target.scale, "object.color": target.color,
-                    "object.material": target.material, "object.x": target.xy[0], "object.y": target.xy[1],
-                    "task.skill": TASKS[episode.task].skill, "task.relation": episode.relation,
-                    "scene.distractors": sum(o.role == "distractor" for o in episode.objects)})
+    factors.update(
+        {
+            "object.category": target.category,
+            "object.scale": target.scale,
+            "object.color": target.color,
+            "object.material": target.material,
+            "object.x": target.xy[0],
+            "object.y": target.xy[1],
+            "task.skill": TASKS[episode.task].skill,
+            "task.relation": episode.relation,
+            "scene.distractors": sum(o.role == "distractor" for o in episode.objects),
+        }
+    )
     reference = [o for o in episode.objects if o.role == "reference"]
     factors["object.reference"] = reference[0].category if reference else None
     return factors

@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from csot_bench.episodes.spec import EpisodeSpec, ObjectSpec, SceneSpec
 from csot_bench.factors import pools
 from csot_bench.sim.shapes import footprint
+from csot_bench.spec import EpisodeSpec, ObjectSpec, SceneSpec
+from csot_bench.suites import get_suite
 from csot_bench.tasks import TASKS
 from csot_bench.tasks.base import RELATION_DIRECTIONS, relation_holds_xy
 
-SUITES = ("scene", "object", "task", "compound")
-SUITE_AXES = {"scene": ("scene",), "object": ("object",), "task": ("task",), "compound": ("scene", "object", "task")}
 WORKSPACE = ((-0.2, 0.16), (-0.32, 0.32))
 """Table region (x, y) every object centre and goal stays in: reachable with the gripper pointing down."""
 REACH = ((-0.25, 0.23), (-0.33, 0.33))
@@ -34,20 +33,6 @@ def _uniform_band(rng: np.random.Generator, bands: tuple[tuple[float, float], ..
 
 def _band(table: dict, shifted: bool, level: int) -> tuple[tuple[float, float], ...]:
     return table[level] if shifted else table["train"]
-
-
-def suite_tasks(suite: str, split: str, level: int) -> tuple[str, ...]:
-    """Tasks a suite's split can draw (the Task axis at test time only has tasks with held-out combinations)."""
-    if split == "train" or "task" not in SUITE_AXES[suite]:
-        return tuple(TASKS)
-    held = pools.TASK_HELD_OUT[level]
-    if level == 1:
-        names = {t for t, _ in held["skill_object"]}
-    elif level == 2:
-        names = {t for t, _ in held["skill_relation"]}
-    else:
-        names = {t.name for t in TASKS.values() if set(held["relation"]) & set(t.relations)}
-    return tuple(t for t in TASKS if t in names)
 
 
 def _train_allowed(task: str, category: str | None, relation: str | None) -> bool:
@@ -88,12 +73,26 @@ def _combination(rng, task, obj_split: str, task_shift: bool, level: int) -> tup
 
 
 def _object(rng, role, category, pool_split, scale_bands, colors, materials, xy=(0.0, 0.0), yaw=0.0) -> ObjectSpec:
-    table = pools.DISTRACTORS if role == "distractor" else (pools.RECEPTACLES if category in pools.RECEPTACLES else pools.OBJECT_CATEGORIES)
+    table = (
+        pools.DISTRACTORS
+        if role == "distractor"
+        else (pools.RECEPTACLES if category in pools.RECEPTACLES else pools.OBJECT_CATEGORIES)
+    )
     cat = table[category]
     color = colors[rng.integers(len(colors))]
     rgb = pools.DISTRACTOR_RGB[color] if role == "distractor" else pools.COLORS[color]
-    return ObjectSpec(role=role, category=category, shape=cat.shape, size=tuple(cat.size), scale=_uniform_band(rng, scale_bands),
-                      color=color, rgb=tuple(rgb), material=materials[rng.integers(len(materials))], xy=tuple(xy), yaw=float(yaw))
+    return ObjectSpec(
+        role=role,
+        category=category,
+        shape=cat.shape,
+        size=tuple(cat.size),
+        scale=_uniform_band(rng, scale_bands),
+        color=color,
+        rgb=tuple(rgb),
+        material=materials[rng.integers(len(materials))],
+        xy=tuple(xy),
+        yaw=float(yaw),
+    )
 
 
 def _radius(obj: ObjectSpec) -> float:
@@ -142,12 +141,15 @@ def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference:
     return txy, tuple(float(v) for v in rxy), keep + [(tuple(rxy), rr)]
 
 
-def sample_episode(rng: np.random.Generator, suite: str, split: str, level: int, task: str | None, seed: int) -> EpisodeSpec:
+def sample_episode(
+    rng: np.random.Generator, suite: str, split: str, level: int, task: str | None, seed: int
+) -> EpisodeSpec:
     """Draw one episode of `suite`/`split` (at shift severity `level`) with `rng`; `task` None draws one."""
-    shifted = set(SUITE_AXES[suite]) if split == "test" else set()
+    entry = get_suite(suite)
+    shifted = set(entry.axes) if split == "test" else set()
     scene_shift, obj_shift, task_shift = ("scene" in shifted), ("object" in shifted), ("task" in shifted)
     obj_split = "test" if obj_shift else "train"
-    tasks = suite_tasks(suite, split, level)
+    tasks = entry.tasks(split, level)
     if task is None:
         task = tasks[rng.integers(len(tasks))]
     spec_task = TASKS[task]
@@ -164,16 +166,40 @@ def sample_episode(rng: np.random.Generator, suite: str, split: str, level: int,
         reference = None
         if spec_task.reference == "receptacle":
             names = pools.RECEPTACLE_POOLS[relation][obj_split]
-            reference = _object(rng, "reference", names[rng.integers(len(names))], obj_split, ((0.95, 1.05),), colors, materials,
-                                yaw=rng.uniform(-0.3, 0.3))
+            reference = _object(
+                rng,
+                "reference",
+                names[rng.integers(len(names))],
+                obj_split,
+                ((0.95, 1.05),),
+                colors,
+                materials,
+                yaw=rng.uniform(-0.3, 0.3),
+            )
         elif spec_task.reference == "base":
             names = pools.STACK_BASES[obj_split]
-            reference = _object(rng, "reference", names[rng.integers(len(names))], obj_split, ((1.3, 1.4),), colors, materials,
-                                yaw=rng.uniform(-np.pi, np.pi))
+            reference = _object(
+                rng,
+                "reference",
+                names[rng.integers(len(names))],
+                obj_split,
+                ((1.3, 1.4),),
+                colors,
+                materials,
+                yaw=rng.uniform(-np.pi, np.pi),
+            )
         elif spec_task.reference == "object":
             names = [c for c in pools.OBJECTS[obj_split] if c != category]
-            reference = _object(rng, "reference", names[rng.integers(len(names))], obj_split, scale, colors, materials,
-                                yaw=rng.uniform(-np.pi, np.pi))
+            reference = _object(
+                rng,
+                "reference",
+                names[rng.integers(len(names))],
+                obj_split,
+                scale,
+                colors,
+                materials,
+                yaw=rng.uniform(-np.pi, np.pi),
+            )
         if reference is not None and reference.color == target.color:
             continue
         layout = _layout(rng, task, relation, target, reference, region)
@@ -189,8 +215,16 @@ def sample_episode(rng: np.random.Generator, suite: str, split: str, level: int,
     lo, hi = pools.DISTRACTOR_COUNT[level if scene_shift else "train"]
     names = pools.DISTRACTOR_POOLS["test" if scene_shift else "train"]
     for _ in range(int(rng.integers(lo, hi + 1))):
-        d = _object(rng, "distractor", names[rng.integers(len(names))], "train", ((0.9, 1.1),), pools.DISTRACTOR_COLORS,
-                    ("matte", "plastic"), yaw=rng.uniform(-np.pi, np.pi))
+        d = _object(
+            rng,
+            "distractor",
+            names[rng.integers(len(names))],
+            "train",
+            ((0.9, 1.1),),
+            pools.DISTRACTOR_COLORS,
+            ("matte", "plastic"),
+            yaw=rng.uniform(-np.pi, np.pi),
+        )
         r = _radius(d)
         for _ in range(MAX_TRIES):
             xy = (float(rng.uniform(*WORKSPACE[0])), float(rng.uniform(*WORKSPACE[1])))
@@ -214,6 +248,18 @@ def sample_episode(rng: np.random.Generator, suite: str, split: str, level: int,
     )
     name = lambda o: f"{o.color} {o.category}"  # noqa: E731
     template = int(rng.integers(len(spec_task.templates)))
-    instruction = spec_task.instruction(template, name(objects[0]), name(objects[1]) if reference is not None else None, relation)
-    return EpisodeSpec(suite=suite, split=split, level=level if split == "test" else 0, task=task, relation=relation,
-                       instruction=instruction, objects=tuple(objects), scene=scene, seed=int(seed), max_steps=spec_task.max_steps)
+    instruction = spec_task.instruction(
+        template, name(objects[0]), name(objects[1]) if reference is not None else None, relation
+    )
+    return EpisodeSpec(
+        suite=suite,
+        split=split,
+        level=level if split == "test" else 0,
+        task=task,
+        relation=relation,
+        instruction=instruction,
+        objects=tuple(objects),
+        scene=scene,
+        seed=int(seed),
+        max_steps=spec_task.max_steps,
+    )

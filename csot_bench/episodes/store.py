@@ -1,6 +1,7 @@
 """A folder of released episode lists: one JSON file per list and a MANIFEST.json of their SHA-256 checksums.
 
-Shared by the core lists (`csot_bench.episodes.lists`) and the external suites' (`csot_bench.external.lists`).
+Each suite has one (`csot_bench.suites.Suite.store`): the core suites share one folder, the external suites
+another; `csot_bench.episodes.lists` reads and writes them.
 """
 
 from __future__ import annotations
@@ -41,7 +42,9 @@ class ListStore:
             episodes = [self.parse(d) for d in json.load(f)]
         expected, actual = self.manifest[name], checksum(episodes)
         if actual != expected:
-            raise ValueError(f"episode list {path} has checksum {actual}, the manifest says {expected}: the file was changed")
+            raise ValueError(
+                f"episode list {path} has checksum {actual}, the manifest says {expected}: the file was changed"
+            )
         return episodes
 
     def write(self, lists: dict[str, list]) -> dict[str, str]:

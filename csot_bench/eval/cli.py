@@ -20,7 +20,15 @@ import sys
 from concurrent.futures.process import BrokenProcessPool
 
 from csot_bench.agents import AgentError, list_agents
-from csot_bench.eval.config import SPLIT_CHOICES, SUITE_CHOICES, EvalConfig, parse_shard
+from csot_bench.cliargs import (
+    ArgumentParser,
+    UsageError,
+    add_dataclass_arguments,
+    dataclass_from_args,
+    field_docs,
+    run_command,
+)
+from csot_bench.eval.config import HARNESS_FIELDS, EvalConfig, parse_shard
 from csot_bench.eval.merge import MergeError, merge_runs
 from csot_bench.eval.runner import ConfigMismatchError, run_eval
 from csot_bench.eval.submit import build_submission, read_provenance, write_submission
@@ -30,40 +38,59 @@ log = logging.getLogger("csot_bench.eval")
 
 
 def _agent_kwargs(pairs: list[str]) -> dict:
+    """`["k=v", ...]` -> `{"k": "v", ...}` (values stay text; the agent's factory converts them)."""
     out = {}
     for p in pairs:
         key, sep, value = p.partition("=")
         if not sep:
-            raise ValueError(f"--agent-arg takes KEY=VALUE, got {p!r}")
+            raise UsageError(f"--agent-arg takes KEY=VALUE, got {p!r}")
         out[key] = value
     return out
 
 
+USAGE = """%(prog)s --agent AGENT [OPTIONS]
+       %(prog)s merge DIR [DIR ...] --out OUT [--submit FILE] [--notes NOTES] [--no-plots]
+       %(prog)s --list-agents"""
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="csot-eval", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    """Command-line parser of `csot-eval` (EvalConfig's fields are its options) and of `csot-eval merge`."""
+    p = ArgumentParser(prog="csot-eval", usage=USAGE, description=__doc__)
+    docs = field_docs(EvalConfig)
+    run = p.add_argument_group("evaluation (the configuration saved as OUT/config.json)")
+    add_dataclass_arguments(run, EvalConfig, skip=(*HARNESS_FIELDS, "agent_kwargs", "shard", "out"))
+    run.add_argument(
+        "--agent-arg",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="keyword argument of the agent's factory, as text (repeat for several)",
     )
-    p.add_argument("--agent", help="agent name (see --list-agents)")
-    p.add_argument("--checkpoint", help="the agent's weights (directory or file)")
-    p.add_argument(
-        "--agent-arg", action="append", default=[], metavar="KEY=VALUE", help="option of the agent's factory"
+    run.add_argument(
+        "--shard",
+        default="0/1",
+        metavar="I/N",
+        help="this run plays the episodes whose position in the selection is I modulo N (0 <= I < N); join "
+        "the shards' directories with `csot-eval merge`",
     )
-    p.add_argument("--suite", default="all", choices=SUITE_CHOICES)
-    p.add_argument("--split", default="all", choices=SPLIT_CHOICES)
-    p.add_argument("--episodes", type=int, help="first N episodes of each list (default: all)")
-    p.add_argument("--num-envs", type=int, default=1, help="parallel worker processes")
-    p.add_argument("--video", action="store_true", help="MP4 rollouts of the first episodes of each list")
-    p.add_argument("--video-episodes", type=int, default=2, help="videos per list with --video")
-    p.add_argument("--out", help="output directory (default: eval_out/<agent>)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the agent (the episodes are fixed)")
-    p.add_argument("--shard", default="0/1", help="i/n: play every n-th episode from i (merge with `csot-eval merge`)")
-    p.add_argument("--image-size", type=int, default=128)
-    p.add_argument("--cameras", nargs="+", default=["agentview", "wrist"])
-    p.add_argument("--submit", metavar="FILE", help="also write a leaderboard submission to FILE")
-    p.add_argument("--notes", default="", help="free text stored in the submission")
-    p.add_argument("--no-progress", action="store_true")
-    p.add_argument("--no-plots", action="store_true")
-    p.add_argument("--list-agents", action="store_true", help="print the known agents and exit")
+    out = p.add_argument_group("output")
+    out.add_argument("--out", default=None, help=docs["out"] + " (default: eval_out/AGENT)")
+    out.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
+    out.add_argument("--submit", metavar="FILE", help="also write a leaderboard submission to FILE")
+    out.add_argument("--notes", default="", help="free text stored in the submission")
+    out.add_argument("--list-agents", action="store_true", help="print the known agents and exit")
+    sub = p.add_subparsers(dest="command", title="subcommands", metavar="COMMAND", prog="csot-eval")
+    m = sub.add_parser(
+        "merge",
+        help="join the shard directories of one evaluation (--shard I/N) into one run",
+        description="Merge the shard directories of one evaluation (`csot-eval --shard I/N`, run anywhere)\n"
+        "into one run: its config.json, results.jsonl and summary, as if it had run unsharded.",
+    )
+    m.add_argument("dirs", nargs="+", metavar="DIR", help="output directory of a shard (its --out)")
+    m.add_argument("--out", required=True, help="new directory for the merged run")
+    m.add_argument("--submit", metavar="FILE", help="also write a leaderboard submission to FILE")
+    m.add_argument("--notes", default="", help="free text stored in the submission")
+    m.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
     return p
 
 
@@ -100,19 +127,9 @@ def report(summary: dict, out_dir: str, plots: bool) -> None:
     print(f"summary: {paths['json']} (+ CSV, table1.txt{', PNG plots' if plots else ''})")
 
 
-def main_merge(argv: list[str]) -> int:
-    p = argparse.ArgumentParser(prog="csot-eval merge", description="Merge shard directories into one evaluation.")
-    p.add_argument("dirs", nargs="+")
-    p.add_argument("--out", required=True)
-    p.add_argument("--submit", metavar="FILE")
-    p.add_argument("--notes", default="")
-    p.add_argument("--no-plots", action="store_true")
-    args = p.parse_args(argv)
-    try:
-        cfg, records = merge_runs(args.dirs, args.out)
-    except (MergeError, ValueError) as exc:
-        print(f"csot-eval merge: {exc}", file=sys.stderr)
-        return 2
+def _merge(args: argparse.Namespace) -> int:
+    _check_out_dir(args.out)
+    cfg, records = merge_runs(args.dirs, args.out)
     report(summarize(records), args.out, not args.no_plots)
     if args.submit:
         write_submission(args.submit, build_submission(cfg, records, args.notes, read_provenance(args.dirs[0])))
@@ -120,42 +137,38 @@ def main_merge(argv: list[str]) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    if argv[:1] == ["merge"]:
-        return main_merge(argv[1:])
-    args = build_parser().parse_args(argv)
+def main_merge(argv: list[str]) -> int:
+    """`csot-eval merge ARGV`."""
+    return main(["merge", *argv])
+
+
+def _check_out_dir(out: str) -> None:
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise UsageError(f"--out {out!r} is a file; it must be a directory (new, or a run to resume)")
+
+
+def config_from_args(args: argparse.Namespace) -> EvalConfig:
+    """The EvalConfig of parsed `csot-eval` options (`--out` defaults to eval_out/AGENT)."""
+    if not args.agent:
+        raise UsageError("--agent is required (see --list-agents)")
+    return dataclass_from_args(
+        EvalConfig,
+        args,
+        agent_kwargs=_agent_kwargs(args.agent_arg),
+        shard=parse_shard(args.shard),
+        out=args.out or os.path.join("eval_out", args.agent),
+    )
+
+
+def _evaluate(args: argparse.Namespace) -> int:
     if args.list_agents:
         for name, desc in list_agents().items():
             print(f"{name:14s} {desc}")
         return 0
-    if not args.agent:
-        print("csot-eval: --agent is required (see --list-agents)", file=sys.stderr)
-        return 2
+    cfg = config_from_args(args)
+    _check_out_dir(cfg.out)
     try:
-        cfg = EvalConfig(
-            agent=args.agent,
-            checkpoint=args.checkpoint,
-            agent_kwargs=_agent_kwargs(args.agent_arg),
-            suite=args.suite,
-            split=args.split,
-            episodes=args.episodes,
-            seed=args.seed,
-            shard=parse_shard(args.shard),
-            image_size=args.image_size,
-            cameras=tuple(args.cameras),
-            num_envs=args.num_envs,
-            video=args.video,
-            video_episodes=args.video_episodes,
-            out=args.out or os.path.join("eval_out", args.agent),
-            progress=not args.no_progress,
-        )
         records = run_eval(cfg)
-    except (AgentError, ConfigMismatchError, ValueError) as exc:
-        print(f"csot-eval: {exc}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print(
             f"csot-eval: interrupted; finished episodes are in {cfg.out}: run the same command to resume",
@@ -171,13 +184,25 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     report(summarize(records), cfg.out, not args.no_plots)
     if args.submit:
-        try:
-            write_submission(args.submit, build_submission(cfg, records, args.notes, read_provenance(cfg.out)))
-        except ValueError as exc:
-            print(f"csot-eval: {exc}", file=sys.stderr)
-            return 2
+        write_submission(args.submit, build_submission(cfg, records, args.notes, read_provenance(cfg.out)))
         print(f"submission: {args.submit}")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of `csot-eval`; returns the exit status (2: a user error, printed as one line)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    parser = build_parser()
+
+    def dispatch() -> int:
+        args = parser.parse_args(argv)
+        if args.command == "merge":
+            return run_command("csot-eval merge", lambda: _merge(args), errors=(MergeError, OSError))
+        return _evaluate(args)
+
+    return run_command("csot-eval", dispatch, errors=(AgentError, ConfigMismatchError, OSError))
 
 
 if __name__ == "__main__":

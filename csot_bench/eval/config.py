@@ -9,16 +9,17 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from csot_bench.episodes.lists import EPISODE_LIST_VERSION
-from csot_bench.episodes.sampler import SUITES
-from csot_bench.external.lists import EXTERNAL_SUITES
 from csot_bench.labels import CAMERAS
+from csot_bench.suites import suite_names
 
-SUITE_CHOICES = (*SUITES, *EXTERNAL_SUITES, "all")
+SUITE_CHOICES = (*suite_names(), "all")
 """`all` is the four core suites; the external ones (other simulators, native actions) are asked for by name."""
 SPLIT_CHOICES = ("train", "test", "all")
 
 RUNTIME_FIELDS = ("num_envs", "video", "video_episodes", "out", "progress")
 """Fields that do not change any result: a resume may change them."""
+HARNESS_FIELDS = ("checkpoint_hash", "list_checksums", "episode_list_version")
+"""Fields the harness fills in (not options of `csot-eval`)."""
 
 
 def parse_shard(text: str) -> tuple[int, int]:
@@ -46,9 +47,10 @@ class EvalConfig:
     """list name -> sha256 of the episodes actually played (filled in by the harness when the run starts)."""
     agent_kwargs: dict[str, Any] = field(default_factory=dict)
     """Extra keyword arguments of the agent's factory."""
-    suite: str = "all"
-    """scene, object, task, compound or all."""
-    split: str = "all"
+    suite: str = field(default="all", metadata={"choices": SUITE_CHOICES})
+    """Suite whose episode lists are played; all = the four core suites (scene, object, task, compound), an
+    external suite is asked for by name."""
+    split: str = field(default="all", metadata={"choices": SPLIT_CHOICES})
     """train, test or all (test = every level 1-3)."""
     episodes: int | None = None
     """First N episodes of each list; None = the whole list."""
@@ -58,7 +60,7 @@ class EvalConfig:
     """(i, n): this run plays the episodes whose position in the selection is i modulo n."""
     image_size: int = 128
     """Square image size of rendered observations."""
-    cameras: tuple[str, ...] = ("agentview", "wrist")
+    cameras: tuple[str, ...] = field(default=("agentview", "wrist"), metadata={"choices": CAMERAS, "metavar": "CAMERA"})
     """Cameras rendered for image agents."""
     episode_list_version: str = EPISODE_LIST_VERSION
     """Version of the fixed episode lists."""

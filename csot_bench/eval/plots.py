@@ -10,8 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from csot_bench.episodes.sampler import SUITES  # noqa: E402
-from csot_bench.eval.summary import AXIS_TITLES  # noqa: E402
+from csot_bench.suites import get_suite, suite_names  # noqa: E402
 
 
 def _err(rows) -> np.ndarray:
@@ -22,7 +21,7 @@ def _err(rows) -> np.ndarray:
 def plot_axes(summary: dict[str, Any], path: str) -> str:
     """Train vs test (levels pooled) success per axis, bars with Wilson 95% whiskers."""
     t = summary["by_suite_split"]
-    suites = [s for s in SUITES if s in set(t["suite"])]
+    suites = [s for s in suite_names(external=False) if s in set(t["suite"])]
     fig, ax = plt.subplots(figsize=(1.6 * max(len(suites), 2) + 1.5, 3.2))
     x = np.arange(len(suites))
     for j, (split, color) in enumerate([("train", "#4C72B0"), ("test", "#DD8452")]):
@@ -33,7 +32,7 @@ def plot_axes(summary: dict[str, Any], path: str) -> str:
             label = "fine-tuned (train)" if split == "train" else "unseen (test)"
             ax.bar(xs, heights, 0.36, color=color, label=label)
             ax.errorbar(xs, heights, yerr=_err(rows), fmt="none", ecolor="black", capsize=3)
-    ax.set_xticks(x, [AXIS_TITLES[s] for s in suites])
+    ax.set_xticks(x, [get_suite(s).title for s in suites])
     ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)
     ax.set_title(f"{summary['agent']}: generalization per axis (95% Wilson CI)", fontsize=9)
@@ -48,11 +47,11 @@ def plot_levels(summary: dict[str, Any], path: str) -> str:
     """Success against shift severity: level 0 = train list, 1-3 = test levels, one curve per axis."""
     t = summary["by_list"]
     fig, ax = plt.subplots(figsize=(4.6, 3.2))
-    for j, suite in enumerate(s for s in SUITES if s in set(t["suite"])):
+    for j, suite in enumerate(s for s in suite_names(external=False) if s in set(t["suite"])):
         rows = sorted(t[t["suite"] == suite].itertuples(), key=lambda r: r.level)
         lv = np.array([r.level for r in rows]) + (j - 1.5) * 0.06  # side by side, whiskers apart
         ax.errorbar(
-            lv, [100 * r.success for r in rows], yerr=_err(rows), marker="o", capsize=3, label=AXIS_TITLES[suite]
+            lv, [100 * r.success for r in rows], yerr=_err(rows), marker="o", capsize=3, label=get_suite(suite).title
         )
     ax.set_xticks([0, 1, 2, 3], ["train", "L1", "L2", "L3"])
     ax.set_xlabel("shift severity")
@@ -80,7 +79,9 @@ def plot_factors(summary: dict[str, Any], path: str) -> str | None:
     f = summary["factors"]
     if f.empty:
         return None
-    panels = [(s, KEY_FACTORS[s]) for s in SUITES if ((f["suite"] == s) & (f["split"] == "test")).any()]
+    panels = [
+        (s, KEY_FACTORS[s]) for s in suite_names(external=False) if ((f["suite"] == s) & (f["split"] == "test")).any()
+    ]
     if not panels:
         return None
     fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.4), squeeze=False)
@@ -91,7 +92,7 @@ def plot_factors(summary: dict[str, Any], path: str) -> str | None:
         ax.set_yticks(ys, [f"{r.value} ({r.episodes})" for r in rows], fontsize=7)
         ax.set_xlim(0, 105)
         ax.set_xlabel("success (%)", fontsize=8)
-        ax.set_title(f"{AXIS_TITLES[suite]} test: {factor}", fontsize=8)
+        ax.set_title(f"{get_suite(suite).title} test: {factor}", fontsize=8)
     fig.suptitle(f"{summary['agent']}: success per factor value (unseen values, 95% Wilson CI)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -4,14 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from csot_bench.episodes import lists as core_lists
-from csot_bench.episodes.spec import EpisodeSpec
-from csot_bench.external import lists as external_lists
-
-
-def _lists_of(suite: str):
-    """The list module of a suite: the core lists, or the external suites' (Meta-World, Fetch)."""
-    return external_lists if suite in external_lists.EXTERNAL_SUITES else core_lists
+from csot_bench.episodes.lists import all_lists, list_checksum, list_name, load_list
+from csot_bench.spec import EpisodeSpec
 
 
 @dataclass(frozen=True)
@@ -31,8 +25,9 @@ class EpisodeRef:
 
 
 def selected_lists(suite: str, split: str) -> list[tuple[str, str, int]]:
-    """(suite, split, level) of every list the run covers, in `all_lists()` order."""
-    return [x for x in _lists_of(suite).all_lists() if suite in ("all", x[0]) and split in ("all", x[1])]
+    """(suite, split, level) of every list the run covers, in `all_lists()` order; suite `all` is the core suites."""
+    candidates = all_lists(external=False) if suite == "all" else all_lists()
+    return [x for x in candidates if suite in ("all", x[0]) and split in ("all", x[1])]
 
 
 def select_episodes(
@@ -41,14 +36,13 @@ def select_episodes(
     """The episodes of the selected lists (first `episodes` of each), then every n-th from position i."""
     refs = []
     for s, sp, lv in selected_lists(suite, split):
-        module = _lists_of(s)
-        specs = module.load_list(s, sp, lv)
+        specs = load_list(s, sp, lv)
         for index, spec in enumerate(specs[:episodes] if episodes else specs):
-            refs.append(EpisodeRef(module.list_name(s, sp, lv), index, s, sp, lv, spec))
+            refs.append(EpisodeRef(list_name(s, sp, lv), index, s, sp, lv, spec))
     i, n = shard
     return refs[i::n]
 
 
 def list_checksums(suite: str, split: str) -> dict[str, str]:
     """list name -> checksum of the list's episodes as loaded now (verified against the manifest)."""
-    return {_lists_of(x[0]).list_name(*x): _lists_of(x[0]).list_checksum(*x) for x in selected_lists(suite, split)}
+    return {list_name(*x): list_checksum(*x) for x in selected_lists(suite, split)}

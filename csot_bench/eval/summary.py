@@ -14,10 +14,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from csot_bench.episodes.sampler import SUITES
 from csot_bench.eval.stats import wilson
+from csot_bench.suites import get_suite, suite_names
 
-AXIS_TITLES = {"scene": "Scene", "object": "Object", "task": "Task", "compound": "Compound"}
 NUMERIC_BINS = 3
 """Continuous factors (light azimuth, object scale, ...) are binned into this many quantile bins."""
 
@@ -26,7 +25,7 @@ def _rate_rows(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     if df.empty:
         return pd.DataFrame(columns=[*keys, "episodes", "successes", "success", "ci_low", "ci_high"])
     g = df.groupby(keys, sort=True, dropna=False)["success"].agg(episodes="size", successes="sum").reset_index()
-    order = {"suite": {s: i for i, s in enumerate(SUITES)}, "split": {"train": 0, "test": 1}}
+    order = {"suite": {s: i for i, s in enumerate(suite_names(external=False))}, "split": {"train": 0, "test": 1}}
     g = g.sort_values(
         [k for k in keys], key=lambda c: c.map(order[c.name]) if c.name in order else c, kind="stable"
     ).reset_index(drop=True)
@@ -52,7 +51,7 @@ def _rate(df: pd.DataFrame) -> tuple[int, int]:
 def gaps(df: pd.DataFrame) -> pd.DataFrame:
     """Per axis and level ('all' = test levels pooled): train success, test success and train - test."""
     rows = []
-    for suite in [s for s in SUITES if s in set(df.get("suite", []))]:
+    for suite in [s for s in suite_names(external=False) if s in set(df.get("suite", []))]:
         d = df[df["suite"] == suite]
         train, test = d[d["split"] == "train"], d[d["split"] == "test"]
         if train.empty or test.empty:
@@ -115,9 +114,10 @@ def table1_row(df: pd.DataFrame) -> dict[str, Any]:
 
     row = {"Fine-tuned": cell(df[df["split"] == "train"])}
     tests = df[df["split"] == "test"]
-    for suite in SUITES:
-        row[AXIS_TITLES[suite]] = cell(tests[tests["suite"] == suite])
-    axes = [row[AXIS_TITLES[s]]["success"] for s in SUITES if row[AXIS_TITLES[s]] is not None]
+    titles = [get_suite(s).title for s in suite_names(external=False)]
+    for suite, title in zip(suite_names(external=False), titles):
+        row[title] = cell(tests[tests["suite"] == suite])
+    axes = [row[t]["success"] for t in titles if row[t] is not None]
     row["Mean"] = float(np.mean(axes)) if axes else None
     if row["Mean"] is not None and row["Fine-tuned"] is not None:
         row["Gap"] = row["Fine-tuned"]["success"] - row["Mean"]

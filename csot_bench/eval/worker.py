@@ -16,30 +16,27 @@ import traceback
 import zlib
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
 import csot_bench  # noqa: F401  (registers the env ids)
 from csot_bench.agents import make_agent
-from csot_bench.envs.registration import SUITE_IDS
 from csot_bench.eval.config import EvalConfig
 from csot_bench.eval.selection import EpisodeRef
-from csot_bench.external import eval_support
 from csot_bench.labels import ACTION_DIM, PROPRIO_DIM
+from csot_bench.suites import get_suite
+from csot_bench.wrappers.drop_masks import without_masks
 
 log = logging.getLogger(__name__)
 
-PRIVILEGED_SUFFIXES = ("_mask",)
-"""Observation keys withheld from non-privileged agents."""
-
 
 def agent_view(obs: Any, privileged: bool, obs_mode: str) -> Any:
-    """What the agent is allowed to see of the env's observation `obs`."""
+    """What the agent is allowed to see of the env's observation `obs` (non-privileged agents: no `<cam>_mask`
+    key, the rule of `csot_bench.wrappers.DropMasks`)."""
     if privileged:
         return obs
     if obs_mode == "state":  # flat privileged vector: keep proprioception only
         return {"proprio": np.asarray(obs[:PROPRIO_DIM], dtype=np.float32)}
-    return {k: v for k, v in obs.items() if not k.endswith(PRIVILEGED_SUFFIXES)}
+    return without_masks(obs)
 
 
 def episode_seed(seed: int, list_name: str, index: int) -> list[int]:
@@ -60,7 +57,8 @@ class EpisodeRunner:
     def _env_for(self, ref: EpisodeRef):
         """One core env for every core episode (a listed spec rebuilds its episode whatever the env's suite), and
         one env per (suite, split) of the external suites, whose action sizes the agent must fit."""
-        key = (ref.suite, ref.split) if eval_support.is_external(ref.suite) else "core"
+        suite = get_suite(ref.suite)
+        key = (ref.suite, ref.split) if suite.external else "core"
         if key not in self.envs:
             kwargs = dict(
                 obs_mode=self.obs_mode,
@@ -69,12 +67,11 @@ class EpisodeRunner:
                 render_mode="rgb_array" if self.cfg.video else None,
             )
             if key == "core":
-                self.envs[key] = gym.make(SUITE_IDS["scene"], split="train", **kwargs)
+                self.envs[key] = get_suite("scene").make("train", **kwargs)
             else:
                 dim = getattr(self.agent, "action_dim", ACTION_DIM)
-                eval_support.check_action_fit(ref.suite, dim if dim is not None else eval_support.ACTION_DIMS[ref.suite])
-                env_id, make_kwargs = eval_support.env_for(ref.suite, ref.split, **kwargs)
-                self.envs[key] = gym.make(env_id, **make_kwargs)
+                suite.check_action_fit(dim if dim is not None else suite.action_dim)
+                self.envs[key] = suite.make(ref.split, **kwargs)
         env = self.envs[key]
         if getattr(self.agent, "action_dim", ACTION_DIM) is None:  # adapts to any action space (random)
             self.agent.action_size = int(env.action_space.shape[0])

@@ -9,17 +9,15 @@ import argparse
 import json
 import sys
 
-import gymnasium as gym
 import numpy as np
 
-import csot_bench  # noqa: F401
-from csot_bench.envs.registration import SUITE_IDS
 from csot_bench.experts.scripted import EXPERTS
+from csot_bench.suites import get_suite, suite_names
 
 
 def expert_success(suite: str, split: str, level: int, task: str, seeds: range) -> tuple[float, list[int]]:
     """Success rate of the task's expert over `seeds` in the state observation mode, and the failing seeds."""
-    env = gym.make(SUITE_IDS[suite], split=split, level=level, task=task, obs_mode="state").unwrapped
+    env = get_suite(suite).make(split, level=level, task=task, obs_mode="state").unwrapped
     failed = []
     try:
         for seed in seeds:
@@ -39,7 +37,7 @@ def expert_success(suite: str, split: str, level: int, task: str, seeds: range) 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--suites", nargs="+", default=list(SUITE_IDS))
+    parser.add_argument("--suites", nargs="+", default=list(suite_names(external=False)))
     parser.add_argument("--splits", nargs="+", default=["train", "test"])
     parser.add_argument("--levels", nargs="+", type=int, default=[2])
     parser.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per task")
@@ -50,16 +48,26 @@ def main(argv: list[str] | None = None) -> int:
     for suite in args.suites:
         for split in args.splits:
             for level in args.levels if split == "test" else [args.levels[0]]:
-                env = gym.make(SUITE_IDS[suite], split=split, level=level).unwrapped
-                tasks = env.tasks
-                env.close()
-                for task in tasks:
+                for task in get_suite(suite).tasks(split, level):
                     rate, failed = expert_success(suite, split, level, task, range(args.seeds))
-                    rows.append({"suite": suite, "split": split, "level": level if split == "test" else 0, "task": task,
-                                 "success": rate, "failed_seeds": failed})
-                    print(f"{suite:9s} {split:5s} L{rows[-1]['level']} {task:13s} {rate:6.1%}  failed seeds {failed}", flush=True)
+                    rows.append(
+                        {
+                            "suite": suite,
+                            "split": split,
+                            "level": level if split == "test" else 0,
+                            "task": task,
+                            "success": rate,
+                            "failed_seeds": failed,
+                        }
+                    )
+                    print(
+                        f"{suite:9s} {split:5s} L{rows[-1]['level']} {task:13s} {rate:6.1%}  failed seeds {failed}",
+                        flush=True,
+                    )
     worst = min(r["success"] for r in rows)
-    print(f"lowest expert success {worst:.1%} over {len(rows)} (suite, split, level, task) cells, {args.seeds} seeds each")
+    print(
+        f"lowest expert success {worst:.1%} over {len(rows)} (suite, split, level, task) cells, {args.seeds} seeds each"
+    )
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)

@@ -16,6 +16,7 @@ import jsonschema
 from csot_bench.episodes.lists import EPISODE_LIST_VERSION, list_checksum, list_name, load_list
 from csot_bench.eval.stats import wilson
 from csot_bench.leaderboard.paths import schema_path
+from csot_bench.suites import suite_names
 
 RATE_TOL = 5e-4
 """Rates and interval ends may be rounded to 3 decimals."""
@@ -58,7 +59,7 @@ def semantic_check(sub: dict[str, Any]) -> None:
         suite, _, rest = name.partition("_")
         split = "train" if rest == "train" else "test"
         level = 0 if split == "train" else int(rest.rpartition("L")[2]) if rest.startswith("test_L") else -1
-        if level < 0 or list_name(suite, split, level) != name:
+        if level < 0 or suite not in suite_names(external=False) or list_name(suite, split, level) != name:
             raise SubmissionError(f"episode_lists: unknown list {name!r}")
         try:
             expected = list_checksum(suite, split, level)

@@ -10,11 +10,11 @@ import mujoco
 import numpy as np
 
 from csot_bench import labels
-from csot_bench.episodes.spec import EpisodeSpec
 from csot_bench.factors import pools
 from csot_bench.sim import geometry, robot
 from csot_bench.sim.assets import TEXTURE_SIZE, texture_rgb
 from csot_bench.sim.shapes import add_shape
+from csot_bench.spec import EpisodeSpec
 
 TIMESTEP = 0.002
 """Physics timestep (s)."""
@@ -31,7 +31,12 @@ ARM_BODIES = {"link0", "link1", "link2", "link3", "link4", "link5", "link6", "li
 
 
 def _texture_names() -> list[tuple[str, str]]:
-    return [(surface, name) for surface, splits in pools.TEXTURES.items() for split in pools.SPLITS for name in splits[split]]
+    return [
+        (surface, name)
+        for surface, splits in pools.TEXTURES.items()
+        for split in pools.SPLITS
+        for name in splits[split]
+    ]
 
 
 class SceneModel:
@@ -53,8 +58,13 @@ class SceneModel:
         spec.visual.headlight.specular = [0.0, 0.0, 0.0]
         self.texture_materials: dict[tuple[str, str], str] = {}
         for surface, name in _texture_names():
-            tex = spec.add_texture(name=f"tex_{surface}_{name}", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                                   width=TEXTURE_SIZE, height=TEXTURE_SIZE, nchannel=3)
+            tex = spec.add_texture(
+                name=f"tex_{surface}_{name}",
+                type=mujoco.mjtTexture.mjTEXTURE_2D,
+                width=TEXTURE_SIZE,
+                height=TEXTURE_SIZE,
+                nchannel=3,
+            )
             tex.data = texture_rgb(name)
             repeat = {"table": (2, 2), "floor": (6, 6), "wall": (4, 3)}[surface]
             spec.add_material(name=f"mat_{surface}_{name}", textures=["", tex.name], texrepeat=repeat, specular=0.1)
@@ -63,19 +73,49 @@ class SceneModel:
         world = spec.worldbody
         G = mujoco.mjtGeom
         first = {s: self.texture_materials[(s, pools.TEXTURES[s]["train"][0])] for s in pools.TEXTURES}
-        world.add_geom(name="floor", type=G.mjGEOM_PLANE, size=[3, 3, 3.0], pos=[0, 0, FLOOR_Z], material=first["floor"])
-        world.add_geom(name="wall", type=G.mjGEOM_BOX, size=[0.02, 3, 1.5], pos=[-1.5, 0, FLOOR_Z + 1.5], material=first["wall"])
-        world.add_geom(name="side_wall", type=G.mjGEOM_BOX, size=[3, 0.02, 1.5], pos=[0, -2.0, FLOOR_Z + 1.5], material=first["wall"])
-        table = world.add_geom(name="table", type=G.mjGEOM_BOX, size=list(TABLE_HALF), pos=[0, 0, -TABLE_HALF[2]], material=first["table"])
+        world.add_geom(
+            name="floor", type=G.mjGEOM_PLANE, size=[3, 3, 3.0], pos=[0, 0, FLOOR_Z], material=first["floor"]
+        )
+        world.add_geom(
+            name="wall", type=G.mjGEOM_BOX, size=[0.02, 3, 1.5], pos=[-1.5, 0, FLOOR_Z + 1.5], material=first["wall"]
+        )
+        world.add_geom(
+            name="side_wall",
+            type=G.mjGEOM_BOX,
+            size=[3, 0.02, 1.5],
+            pos=[0, -2.0, FLOOR_Z + 1.5],
+            material=first["wall"],
+        )
+        table = world.add_geom(
+            name="table", type=G.mjGEOM_BOX, size=list(TABLE_HALF), pos=[0, 0, -TABLE_HALF[2]], material=first["table"]
+        )
         table.contype, table.conaffinity = robot.WORLD_CONTYPE, robot.WORLD_CONTYPE | robot.ROBOT_CONTYPE
         table.condim, table.friction = 3, [1.0, 0.005, 0.0001]
-        world.add_geom(name="pedestal", type=G.mjGEOM_CYLINDER, size=[0.1, (0.0 - FLOOR_Z) / 2, 0],
-                       pos=[ROBOT_BASE[0], 0, FLOOR_Z / 2], rgba=[0.2, 0.2, 0.22, 1])
+        world.add_geom(
+            name="pedestal",
+            type=G.mjGEOM_CYLINDER,
+            size=[0.1, (0.0 - FLOOR_Z) / 2, 0],
+            pos=[ROBOT_BASE[0], 0, FLOOR_Z / 2],
+            rgba=[0.2, 0.2, 0.22, 1],
+        )
         for geom in (world.geoms[0], world.geoms[1], world.geoms[2], world.geoms[4]):
             geom.contype = geom.conaffinity = 0
-        world.add_light(name="key", directional=True, castshadow=False, pos=[0, 0, 2], dir=[0, 0, -1], diffuse=[0.7] * 3, specular=[0.1] * 3)
+        world.add_light(
+            name="key",
+            directional=True,
+            castshadow=False,
+            pos=[0, 0, 2],
+            dir=[0, 0, -1],
+            diffuse=[0.7] * 3,
+            specular=[0.1] * 3,
+        )
         world.add_camera(name="agentview", pos=[1, 0, 0.6], fovy=CAMERA_FOVY)
-        world.add_camera(name="sideview", pos=list(SIDEVIEW_POS), quat=list(geometry.look_at_quat(SIDEVIEW_POS, CAMERA_LOOKAT)), fovy=CAMERA_FOVY)
+        world.add_camera(
+            name="sideview",
+            pos=list(SIDEVIEW_POS),
+            quat=list(geometry.look_at_quat(SIDEVIEW_POS, CAMERA_LOOKAT)),
+            fovy=CAMERA_FOVY,
+        )
 
         base = world.add_frame(pos=list(ROBOT_BASE))
         base.attach_body(robot.panda_spec().body("base"), "robot/", "")
@@ -102,14 +142,22 @@ class SceneModel:
         self.grip_site = m.site("robot/grip_site").id
         self.eef_body = m.body("robot/eef").id
         self.table_geom = m.geom("table").id
-        self.surface_geoms = {"table": [self.table_geom], "floor": [m.geom("floor").id], "wall": [m.geom("wall").id, m.geom("side_wall").id]}
+        self.surface_geoms = {
+            "table": [self.table_geom],
+            "floor": [m.geom("floor").id],
+            "wall": [m.geom("wall").id, m.geom("side_wall").id],
+        }
         self.material_ids = {key: m.material(mat).id for key, mat in self.texture_materials.items()}
         self.key_light = m.light("key").id
         self.cam_ids = {c: m.camera(c).id for c in ("agentview", "sideview")}
         self.cam_ids["wrist"] = m.camera("robot/eye_in_hand").id
         self.obj_bodies = np.array([m.body(f"obj{i}").id for i in range(len(episode.objects))], dtype=int)
-        self.obj_qpos = np.array([m.jnt_qposadr[m.joint(f"obj{i}_joint").id] for i in range(len(episode.objects))], dtype=int)
-        self.obj_dof = np.array([m.jnt_dofadr[m.joint(f"obj{i}_joint").id] for i in range(len(episode.objects))], dtype=int)
+        self.obj_qpos = np.array(
+            [m.jnt_qposadr[m.joint(f"obj{i}_joint").id] for i in range(len(episode.objects))], dtype=int
+        )
+        self.obj_dof = np.array(
+            [m.jnt_dofadr[m.joint(f"obj{i}_joint").id] for i in range(len(episode.objects))], dtype=int
+        )
         self.obj_mats = np.array([m.material(f"obj{i}_mat").id for i in range(len(episode.objects))], dtype=int)
         self.obj_geoms = [np.flatnonzero(m.geom_bodyid == b) for b in self.obj_bodies]
 
@@ -119,7 +167,7 @@ class SceneModel:
         for g in range(m.ngeom):
             body = name(mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g])
             if body.startswith("robot/"):
-                local = body[len("robot/"):]
+                local = body[len("robot/") :]
                 self.geom_labels[g] = labels.ARM if local in ARM_BODIES else labels.HAND
                 if local not in ARM_BODIES:
                     self.hand_geoms.append(g)
@@ -173,14 +221,20 @@ class SceneModel:
             m.mat_rgba[mat] = [*obj.rgb, 1.0]
             m.mat_specular[mat], m.mat_shininess[mat] = spec_shine
         scene = episode.scene
-        for surface, texture in (("table", scene.table_texture), ("floor", scene.floor_texture), ("wall", scene.wall_texture)):
+        for surface, texture in (
+            ("table", scene.table_texture),
+            ("floor", scene.floor_texture),
+            ("wall", scene.wall_texture),
+        ):
             m.geom_matid[self.surface_geoms[surface]] = self.material_ids[(surface, texture)]
         direction = -geometry.spherical_offset(scene.light_azimuth, scene.light_elevation, 1.0)
         m.light_dir[self.key_light] = direction
         m.light_pos[self.key_light] = -2.0 * direction
         tint = scene.light_tint
         m.light_diffuse[self.key_light] = np.clip(scene.light_intensity * np.array([1 + tint, 1.0, 1 - tint]), 0, 1.5)
-        eye = CAMERA_LOOKAT + geometry.spherical_offset(scene.camera_azimuth, scene.camera_elevation, scene.camera_distance)
+        eye = CAMERA_LOOKAT + geometry.spherical_offset(
+            scene.camera_azimuth, scene.camera_elevation, scene.camera_distance
+        )
         cam = self.cam_ids["agentview"]
         m.cam_pos[cam] = eye
         m.cam_quat[cam] = geometry.look_at_quat(eye, CAMERA_LOOKAT)

@@ -36,7 +36,7 @@ def batch(dataset) -> dict:
 
 @pytest.fixture(scope="session")
 def tokenizer():
-    from trirelvla_agent.backbones import build_tokenizer
+    from trirelvla_agent.policies.common.backbones import build_tokenizer
 
     return build_tokenizer()
 

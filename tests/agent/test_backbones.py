@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from trirelvla_agent.backbones import build_dinov2, build_qwen3, build_siglip
+from trirelvla_agent.policies.common.backbones import build_dinov2, build_qwen3, build_siglip
 from trirelvla_agent.policies.trirelvla import TriRelVLAConfig
 from trirelvla_agent.policies.trirelvla.modeling_trirelvla import TriRelVLAPolicy
 

@@ -52,7 +52,7 @@ def test_resume_continues_where_it_stopped(demo_file, tmp_path):
     np.testing.assert_allclose(lb[-1], la[-1], rtol=1e-5)
 
 
-def test_ablation_flag_and_overrides(demo_file, tmp_path):
+def test_ablation_flag_and_overrides(demo_file, tmp_path, capsys):
     out = tmp_path / "abl"
     main(
         [
@@ -73,8 +73,43 @@ def test_ablation_flag_and_overrides(demo_file, tmp_path):
     )
     cfg = json.loads((out / "stage2" / "final" / "config.json").read_text())
     assert cfg["use_graph"] is False and cfg["bottleneck_tokens"] == 2
-    with pytest.raises(SystemExit, match="unknown ablation"):
-        main(["--data", demo_file, "--ablation", "nonsense", "--output-dir", str(out)])
+    assert main(["--data", demo_file, "--ablation", "nonsense", "--output-dir", str(out)]) == 2
+    assert "unknown ablation" in capsys.readouterr().err
+
+
+def _without_depth(demo_file: str, path: Path) -> str:
+    """A copy of the demo file without depth and camera parameters (csot-generate without --depth)."""
+    import shutil
+
+    import h5py
+
+    shutil.copy(demo_file, path)
+    with h5py.File(path, "a") as f:
+        for demo in f["data"].values():
+            for key in [k for k in demo["obs"] if k.endswith(("_depth", "_intrinsics", "_extrinsics"))]:
+                del demo["obs"][key]
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "case, args, message",
+    [
+        ("agent", ["--agent", "nope"], "unknown agent 'nope'"),
+        ("set", ["--set", "no_such_field=1"], "--set: unknown field(s) ['no_such_field']"),
+        ("data", ["--data", "missing.hdf5"], "data files not found"),
+        ("no data", [], "--data"),
+        ("depth", ["--data", "NODEPTH"], "csot-generate --depth"),
+    ],
+)
+def test_user_errors_end_in_one_line(case, args, message, demo_file, tmp_path, capsys):
+    if case == "depth":
+        args = ["--data", _without_depth(demo_file, tmp_path / "rgb.hdf5")]
+    elif case == "set":
+        args = ["--data", demo_file, *args]
+    assert main([*args, "--output-dir", str(tmp_path / "out"), "--steps", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    last = err.splitlines()[-1]
+    assert last.startswith("csot-train: ") and message in last and "Traceback" not in err, err
 
 
 def test_data_parallel_two_cpu_processes_on_gloo(demo_file, tmp_path):

@@ -1,44 +1,83 @@
 import sys
-import types
-from dataclasses import dataclass
+import textwrap
 
 import pytest
 
-from trirelvla_agent import registry
+import trirelvla_agent.policies as policies
+from trirelvla_agent.eval_agent import agent_entries
+from trirelvla_agent.policies import factory
 from trirelvla_agent.policies.trirelvla import TriRelVLAConfig
 from trirelvla_agent.policies.trirelvla.modeling_trirelvla import TriRelVLAPolicy
 
 
 def test_trirelvla_is_registered_and_found_by_naming_convention():
-    spec = registry.get_agent("trirelvla")
-    assert spec.config_cls is TriRelVLAConfig
-    assert spec.policy_cls is TriRelVLAPolicy
-    assert "TriRelVLA" in spec.description
+    assert factory.get_config_class("trirelvla") is TriRelVLAConfig
+    assert factory.get_policy_class("trirelvla") is TriRelVLAPolicy
+    assert "TriRelVLA" in TriRelVLAConfig.description
 
 
 def test_unknown_agent_lists_known_ones():
     with pytest.raises(ValueError, match="trirelvla"):
-        registry.get_agent("nope")
+        factory.get_config_class("nope")
 
 
-def test_a_new_agent_needs_only_its_own_modules(monkeypatch):
-    cfg_mod = types.ModuleType("fake_agents.dummy.configuration_dummy")
-    model_mod = types.ModuleType("fake_agents.dummy.modeling_dummy")
+CONFIGURATION = """
+from dataclasses import dataclass
+from typing import ClassVar
 
-    @dataclass
-    class DummyConfig:
-        x: int = 1
+from trirelvla_agent.policies.common.configuration import PolicyConfig
 
-    class DummyPolicy:
+
+@dataclass
+class DummyConfig(PolicyConfig):
+    agent_name: ClassVar[str] = "{name}"
+    description: ClassVar[str] = "a test agent"
+
+    x: int = 1
+"""
+MODELING = """
+from trirelvla_agent.policies.common.pretrained import PreTrainedPolicy
+from trirelvla_agent.policies.{folder}.configuration_{folder} import DummyConfig
+
+
+class DummyPolicy(PreTrainedPolicy):
+    config_class = DummyConfig
+
+    def reset(self):
         pass
 
-    DummyConfig.__module__ = cfg_mod.__name__
-    cfg_mod.DummyConfig, model_mod.DummyPolicy = DummyConfig, DummyPolicy
-    monkeypatch.setitem(sys.modules, cfg_mod.__name__, cfg_mod)
-    monkeypatch.setitem(sys.modules, model_mod.__name__, model_mod)
-    monkeypatch.setattr(registry, "_AGENTS", dict(registry._AGENTS))
-    registry.register_agent("dummy", DummyConfig, "a test agent")
-    assert registry.get_agent("dummy").policy_cls is DummyPolicy
-    assert registry.make_config("dummy", x=3).x == 3
-    with pytest.raises(ValueError, match="already registered"):
-        registry.register_agent("dummy", TriRelVLAConfig, "clash")
+    def select_action(self, obs):
+        return None
+"""
+
+
+@pytest.fixture
+def policy_folders(tmp_path, monkeypatch):
+    """Write agent folders into an extra directory of the policies package; the factory rescans."""
+    monkeypatch.setattr(policies, "__path__", [*policies.__path__, str(tmp_path)])
+    written = []
+
+    def write(folder: str, name: str) -> None:
+        d = tmp_path / folder
+        d.mkdir()
+        (d / "__init__.py").write_text("")
+        (d / f"configuration_{folder}.py").write_text(textwrap.dedent(CONFIGURATION.format(name=name)))
+        (d / f"modeling_{folder}.py").write_text(textwrap.dedent(MODELING.format(folder=folder)))
+        written.append(folder)
+        factory._discover.cache_clear()
+
+    yield write
+    for folder in written:
+        for mod in [m for m in sys.modules if m.startswith(f"trirelvla_agent.policies.{folder}")]:
+            del sys.modules[mod]
+    factory._discover.cache_clear()
+
+
+def test_a_new_agent_needs_only_its_own_modules(policy_folders):
+    policy_folders("dummy", "dummy")
+    assert factory.get_policy_class("dummy").__name__ == "DummyPolicy"
+    assert factory.make_policy_config("dummy", x=3).x == 3
+    assert agent_entries()["dummy"].description == "a test agent"  # csot-eval sees it too
+    policy_folders("clash", "trirelvla")
+    with pytest.raises(TypeError, match="declared twice"):
+        factory.available_agents()

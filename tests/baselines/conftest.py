@@ -16,7 +16,7 @@ import torch  # noqa: E402
 
 from tests.agent.fixtures import write_demo_file  # noqa: E402
 from trirelvla_agent.data import DemoWindowDataset  # noqa: E402
-from trirelvla_agent.registry import get_agent, make_config  # noqa: E402
+from trirelvla_agent.policies.factory import get_policy_class, make_policy_config  # noqa: E402
 
 torch.set_num_threads(2)
 
@@ -51,13 +51,13 @@ def demo_file(tmp_path_factory) -> str:
 
 @pytest.fixture(scope="session")
 def tokenizer():
-    from trirelvla_agent.backbones import build_tokenizer
+    from trirelvla_agent.policies.common.backbones import build_tokenizer
 
     return build_tokenizer()
 
 
 def micro_config(name: str, **overrides):
-    return make_config(name, "tiny", **{**MICRO[name], **overrides})
+    return make_policy_config(name, "tiny", **{**MICRO[name], **overrides})
 
 
 @pytest.fixture()
@@ -67,7 +67,7 @@ def make_policy(demo_file, tokenizer):
     def make(name: str, seed: int = 0, **overrides):
         cfg = micro_config(name, **overrides)
         torch.manual_seed(seed)
-        policy = get_agent(name).policy_cls(cfg, tokenizer=tokenizer)
+        policy = get_policy_class(name)(cfg, tokenizer=tokenizer)
         ds = DemoWindowDataset(
             [demo_file], action_horizon=cfg.chunk_size, obs_horizon=cfg.obs_horizon, keys=policy.dataset_keys
         )

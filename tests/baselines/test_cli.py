@@ -10,7 +10,7 @@ import pytest
 
 from tests.agent.fixtures import observation
 from tests.baselines.conftest import IMAGE_AGENTS, MICRO, RL_AGENTS
-from trirelvla_agent.eval_agents import FACTORIES
+from trirelvla_agent.eval_agent import load_agent
 from trirelvla_agent.train.cli import main
 
 
@@ -32,7 +32,7 @@ def test_csot_train_two_steps_then_eval(name, demo_file, tmp_path):
     rows = [json.loads(x) for x in (out / "train" / "metrics.jsonl").read_text().splitlines()]
     assert [r["step"] for r in rows] == [1, 2] and all(np.isfinite(r["loss"]) for r in rows)
     assert not list(out.rglob("*.pt")) and not list(out.rglob("*.bin")) and not list(out.rglob("*.pkl"))
-    agent = FACTORIES[name](str(out))
+    agent = load_agent(name, str(out))
     agent.reset()
     a = agent.act(observation())
     assert a.shape == (7,) and a.dtype == np.float32 and np.abs(a).max() <= 1.0

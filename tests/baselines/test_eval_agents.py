@@ -1,5 +1,5 @@
-"""`trirelvla_agent.eval_agents`: every learned agent as a csot-eval `Agent`, directly and through the
-plugin registry of `csot_bench.agents` (entry points faked, nothing installed)."""
+"""`trirelvla_agent.eval_agent`: every learned agent as a csot-eval `Agent`, directly, through the package's
+installed entry point, and through the plugin registry of `csot_bench.agents` (entry points faked)."""
 
 from __future__ import annotations
 
@@ -12,25 +12,29 @@ import torch
 from csot_bench.agents import MissingCheckpointError, make_agent, registry
 from tests.agent.fixtures import observation
 from tests.baselines.conftest import IMAGE_AGENTS, RL_AGENTS
-from trirelvla_agent import eval_agents
-from trirelvla_agent.eval_agents import FACTORIES
-from trirelvla_agent.registry import available_agents
+from trirelvla_agent.eval_agent import agent_entries, load_agent
+from trirelvla_agent.policies.factory import available_agents
+
+ENTRY_POINT = "trirelvla_agent.eval_agent:agent_entries"
+"""The package's one entry point of the group `csot_bench.agents` (pyproject.toml)."""
 
 
 def test_a_factory_for_every_learned_agent():
-    assert set(FACTORIES) == set(available_agents()) == {"trirelvla", *IMAGE_AGENTS, *RL_AGENTS}
-    for factory in FACTORIES.values():
-        assert factory.requires_checkpoint is True
+    entries = agent_entries()
+    assert set(entries) == set(available_agents()) == {"trirelvla", *IMAGE_AGENTS, *RL_AGENTS}
+    for entry in entries.values():
+        assert entry.requires_checkpoint is True
         with pytest.raises(MissingCheckpointError, match="--checkpoint"):
-            factory(None)
-        assert getattr(eval_agents, factory.__name__) is factory  # "trirelvla_agent.eval_agents:<name>" resolves
+            entry.load_factory()(None)
+    installed = {ep.value: ep for ep in importlib.metadata.entry_points(group=registry.ENTRY_POINT_GROUP)}
+    assert installed[ENTRY_POINT].load() is agent_entries  # "trirelvla_agent.eval_agent:agent_entries" resolves
 
 
 @pytest.mark.parametrize("name", IMAGE_AGENTS)
 def test_image_agent_acts_like_its_policy(name, make_policy, tmp_path):
     policy, _ = make_policy(name)
     policy.eval().save_pretrained(tmp_path / "ckpt")
-    agent = FACTORIES[name](str(tmp_path / "ckpt"))
+    agent = load_agent(name, str(tmp_path / "ckpt"))
     assert (agent.name, agent.obs_mode, agent.privileged, agent.requires_checkpoint) == (name, "rgb", False, True)
     obs = observation()
     policy.reset()
@@ -47,19 +51,16 @@ def test_trirelvla_agent_needs_depth(tmp_path, tokenizer):
 
     torch.manual_seed(0)
     TriRelVLAPolicy(TriRelVLAConfig.from_preset("tiny"), tokenizer=tokenizer).save_pretrained(tmp_path / "t")
-    agent = FACTORIES["trirelvla"](str(tmp_path / "t"))
+    agent = load_agent("trirelvla", str(tmp_path / "t"))
     assert (agent.obs_mode, agent.privileged) == ("rgbd", False)
     a = agent.act(observation())
     assert a.shape == (7,) and np.abs(a).max() <= 1.0
 
 
 def test_through_the_plugin_registry(monkeypatch, make_policy, tmp_path):
-    eps = [
-        importlib.metadata.EntryPoint(n, f"trirelvla_agent.eval_agents:{f.__name__}", registry.ENTRY_POINT_GROUP)
-        for n, f in FACTORIES.items()
-    ]
+    eps = [importlib.metadata.EntryPoint("trirelvla_agent", ENTRY_POINT, registry.ENTRY_POINT_GROUP)]
     monkeypatch.setattr(registry, "_plugin_entry_points", lambda: {ep.name: ep for ep in eps})
-    assert set(FACTORIES) <= set(registry.list_agents())
+    assert set(agent_entries()) <= set(registry.list_agents())
     with pytest.raises(MissingCheckpointError):
         make_agent("cogvla")
     policy, _ = make_policy("cogvla")
@@ -70,4 +71,4 @@ def test_through_the_plugin_registry(monkeypatch, make_policy, tmp_path):
 
 def test_not_a_checkpoint(tmp_path):
     with pytest.raises(MissingCheckpointError, match="neither"):
-        FACTORIES["octo"](str(tmp_path))
+        load_agent("octo", str(tmp_path))

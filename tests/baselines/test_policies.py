@@ -12,7 +12,7 @@ from torch.utils.data import default_collate
 
 from tests.agent.fixtures import observation
 from tests.baselines.conftest import IMAGE_AGENTS, micro_config
-from trirelvla_agent.registry import get_agent
+from trirelvla_agent.policies.factory import get_config_class, get_policy_class
 from trirelvla_agent.train.trainer import TrainConfig, train_stage
 
 
@@ -28,7 +28,7 @@ def test_two_train_steps_save_load_and_act(name, make_policy, tmp_path, tokenize
     assert json.loads((final / "config.json").read_text())["type"] == name
 
     policy.eval()
-    loaded = get_agent(name).policy_cls.from_pretrained(final, tokenizer=tokenizer)
+    loaded = get_policy_class(name).from_pretrained(final, tokenizer=tokenizer)
     for k, v in policy.state_dict().items():
         assert torch.equal(v, loaded.state_dict()[k]), k
     obs = observation()
@@ -50,7 +50,7 @@ def test_two_train_steps_save_load_and_act(name, make_policy, tmp_path, tokenize
 def test_config_validation_names_the_bad_value(name):
     with pytest.raises(ValueError, match="chunk_size"):
         micro_config(name, chunk_size=0)
-    cls = get_agent(name).config_cls
+    cls = get_config_class(name)
     with pytest.raises(ValueError, match="huge"):
         cls.from_preset("huge")
     with pytest.raises(ValueError, match="n_action_steps=9"):
@@ -72,7 +72,7 @@ def test_wrong_checkpoint_type_is_refused(make_policy, tmp_path, tokenizer):
     policy, _ = make_policy("openvla-oft")
     policy.save_pretrained(tmp_path / "oft")
     with pytest.raises(ValueError, match="openvla-oft"):
-        get_agent("cogvla").policy_cls.from_pretrained(tmp_path / "oft", tokenizer=tokenizer)
+        get_policy_class("cogvla").from_pretrained(tmp_path / "oft", tokenizer=tokenizer)
 
 
 @pytest.mark.parametrize("name", ["diffusion-policy", "octo"])
@@ -100,7 +100,7 @@ def test_trained_without_history_acts_without_history(make_policy, demo_file, tm
     flat = DemoWindowDataset([demo_file], action_horizon=policy.config.chunk_size, keys=policy.dataset_keys)
     train_stage(policy, flat, TrainConfig(output_dir=str(tmp_path), steps=1, batch_size=2))
     assert not bool(policy.trained_with_history)
-    loaded = get_agent("diffusion-policy").policy_cls.from_pretrained(tmp_path / "train" / "final")
+    loaded = get_policy_class("diffusion-policy").from_pretrained(tmp_path / "train" / "final")
     assert not bool(loaded.trained_with_history)
     a, b = observation(seed=0), observation(seed=1)
     loaded.select_action(a)

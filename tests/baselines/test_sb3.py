@@ -9,10 +9,10 @@ import torch
 from stable_baselines3.common.env_checker import check_env
 
 from tests.baselines.conftest import RL_AGENTS
-from trirelvla_agent.eval_agents import FACTORIES
-from trirelvla_agent.registry import get_agent, make_config
+from trirelvla_agent.eval_agent import load_agent
+from trirelvla_agent.policies.factory import get_policy_class, make_policy_config
 from trirelvla_agent.rl.env import DenseReward, make_state_env, state_spaces
-from trirelvla_agent.rl.train import main as rl_train
+from trirelvla_agent.train.online import main as rl_train
 
 TWO_STEPS = {
     "sb3-sac": {"total_timesteps": 2, "learning_starts": 1, "batch_size": 1, "buffer_size": 100, "net_arch": (32, 32)},
@@ -50,8 +50,8 @@ def test_dense_reward_is_minus_distance_plus_bonus():
 
 @pytest.mark.parametrize("name", RL_AGENTS)
 def test_train_two_steps_save_load_act(name, tmp_path, states):
-    spec = get_agent(name)
-    policy = spec.policy_cls(make_config(name, task="lift", **TWO_STEPS[name]))
+    policy_cls = get_policy_class(name)
+    policy = policy_cls(make_policy_config(name, task="lift", **TWO_STEPS[name]))
     assert policy.privileged and policy.obs_mode == "state"
     before = [p.detach().clone() for p in policy.parameters()]
     policy.learn()
@@ -59,7 +59,7 @@ def test_train_two_steps_save_load_act(name, tmp_path, states):
     after = list(policy.parameters())
     assert len(before) == len(after) and any(not torch.equal(a, b) for a, b in zip(after, before)), "no update"
     policy.save_pretrained(tmp_path / "ckpt")
-    loaded = spec.policy_cls.from_pretrained(tmp_path / "ckpt")
+    loaded = policy_cls.from_pretrained(tmp_path / "ckpt")
     a = np.stack([policy.select_action(s) for s in states])
     b = np.stack([loaded.select_action(s) for s in states])
     np.testing.assert_array_equal(a, b)
@@ -69,9 +69,9 @@ def test_train_two_steps_save_load_act(name, tmp_path, states):
 @pytest.mark.parametrize("name", RL_AGENTS)
 def test_config_validation(name):
     with pytest.raises(ValueError, match="juggle"):
-        make_config(name, task="juggle")
+        make_policy_config(name, task="juggle")
     with pytest.raises(ValueError, match="reward='shaped'"):
-        make_config(name, reward="shaped")
+        make_policy_config(name, reward="shaped")
 
 
 @pytest.mark.parametrize("name", RL_AGENTS)
@@ -79,7 +79,7 @@ def test_rl_train_cli_then_eval_factory(name, tmp_path, states):
     sets = [f"{k}={list(v) if isinstance(v, tuple) else v}".replace(" ", "") for k, v in TWO_STEPS[name].items()]
     out = tmp_path / "run"
     assert rl_train(["--agent", name, "--task", "lift", "--output-dir", str(out), "--set", *sets]) == 0
-    agent = FACTORIES[name](str(out))  # the run folder resolves to train/final
+    agent = load_agent(name, str(out))  # the run folder resolves to train/final
     assert (agent.name, agent.privileged, agent.obs_mode, agent.requires_checkpoint) == (name, True, "state", True)
     agent.reset()
     act = agent.act(states[0])
@@ -87,17 +87,16 @@ def test_rl_train_cli_then_eval_factory(name, tmp_path, states):
     assert agent.describe()["privileged"] is True
 
 
-def test_rl_train_refuses_an_imitation_agent(tmp_path):
-    with pytest.raises(SystemExit, match="csot-train"):
-        rl_train(["--agent", "openvla", "--output-dir", str(tmp_path)])
+def test_rl_train_refuses_an_imitation_agent(tmp_path, capsys):
+    assert rl_train(["--agent", "openvla", "--output-dir", str(tmp_path)]) == 2
+    assert "csot-train" in capsys.readouterr().err
 
 
 def test_csot_train_trains_rl_agents_online(tmp_path):
     """`csot-train --agent sb3-ppo --task T` runs the agent's own online trainer (no demo file needed)."""
-    from trirelvla_agent.eval_agents import FACTORIES
     from trirelvla_agent.train.cli import main as csot_train
 
     out = tmp_path / "ppo"
     assert csot_train(["--agent", "sb3-ppo", "--task", "reach", "--steps", "128", "--output-dir", str(out)]) == 0
-    agent = FACTORIES["sb3-ppo"](str(out))
+    agent = load_agent("sb3-ppo", str(out))
     assert agent.privileged and agent.obs_mode == "state"

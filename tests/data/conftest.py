@@ -7,7 +7,12 @@ import os
 import pytest
 from datagen_helpers import make_config
 
-from csot_bench.data.generate import GenerateConfig, generate
+from csot_bench.data.generate import generate
+from csot_bench.data.generate_config import GenerateConfig
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+# The fake collectors are loaded as `tests.data.fakes:...` by `csot-generate` subprocesses and worker processes.
+os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (ROOT, os.environ.get("PYTHONPATH")) if p)
 
 
 @pytest.fixture(scope="session")

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from csot_bench.data.generate import GenerateConfig
+from csot_bench.data.generate_config import GenerateConfig
 from csot_bench.data.staging import episode_seed
-from csot_bench.data.testing import FakeCollector
+from tests.data.fakes import FakeCollector
 
-FAKE = "csot_bench.data.testing:FakeCollector"
+FAKE = "tests.data.fakes:FakeCollector"
 TASKS = ("pick_cube", "push_mug", "stack_block")
 
 

@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 
 from csot_bench.data import DemoReader
-from csot_bench.data.generate import GenerateConfig, generate
+from csot_bench.data.generate import generate
+from csot_bench.data.generate_config import GenerateConfig
 from csot_bench.data.replay import replay_file
 from csot_bench.labels import MASK_LABELS
 
-RANDOM = "csot_bench.data.testing:RandomActionCollector"
+RANDOM = "tests.data.fakes:RandomActionCollector"
 _HAS_EXPERTS = importlib.util.find_spec("csot_bench.experts.collect") is not None
 
 

@@ -12,8 +12,8 @@ from csot_bench.data import viz
 from csot_bench.data.cli import main as data_main
 from csot_bench.data.cli import spec_factors
 from csot_bench.data.replay import compare_states, replay_file
-from csot_bench.data.testing import FakeEnv
 from csot_bench.labels import MASK_LABELS
+from tests.data.fakes import FakeEnv
 
 
 def test_compare_states():

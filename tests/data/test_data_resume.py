@@ -16,7 +16,7 @@ import pytest
 from datagen_helpers import FAKE, TASKS, expected_demos, make_config
 
 from csot_bench.data import assemble, generate, staging, writer
-from csot_bench.data.generate import GenerateConfig
+from csot_bench.data.generate_config import GenerateConfig
 
 # Creation time; worker count and attempt log of the run; the source hash (colleagues edit the env meanwhile).
 _VOLATILE_ATTRS = {"created", "generation_run", "code_fingerprint"}

@@ -9,9 +9,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env, data_equivalence
 
 import csot_bench  # noqa: F401
-from csot_bench.envs.registration import SUITE_IDS
+from csot_bench.suites import get_suite, suite_names
 
-IDS = list(SUITE_IDS.values())
+IDS = [get_suite(s).env_id for s in suite_names(external=False)]
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -84,14 +84,17 @@ def test_async_vector_env():
     envs.close()
 
 
-@pytest.mark.parametrize("bad,message", [
-    ({"split": "val"}, "valid values: ['train', 'test']"),
-    ({"level": 4}, "valid values: [1, 2, 3]"),
-    ({"task": "juggle"}, "valid values: ['reach'"),
-    ({"cameras": ["agentview", "fisheye"]}, "unknown camera 'fisheye'"),
-    ({"obs_mode": "pointcloud"}, "unknown obs_mode"),
-    ({"image_size": 3}, "image_size"),
-])
+@pytest.mark.parametrize(
+    "bad,message",
+    [
+        ({"split": "val"}, "valid values: ['train', 'test']"),
+        ({"level": 4}, "valid values: [1, 2, 3]"),
+        ({"task": "juggle"}, "valid values: ['reach'"),
+        ({"cameras": ["agentview", "fisheye"]}, "unknown camera 'fisheye'"),
+        ({"obs_mode": "pointcloud"}, "unknown obs_mode"),
+        ({"image_size": 3}, "image_size"),
+    ],
+)
 def test_bad_kwargs_name_the_valid_values(bad, message):
     with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("(", r"\(")):
         gym.make("CSOT/Scene-v0", **bad)
@@ -102,9 +105,14 @@ def test_task_suite_lists_valid_tasks_per_level():
         gym.make("CSOT/Task-v0", split="test", level=2, task="lift")
 
 
-@pytest.mark.parametrize("action,message", [
-    (np.full(7, np.nan), "non-finite"), (np.array([0, 0, np.inf, 0, 0, 0, 0]), "non-finite"), (np.zeros(6), "shape"),
-])
+@pytest.mark.parametrize(
+    "action,message",
+    [
+        (np.full(7, np.nan), "non-finite"),
+        (np.array([0, 0, np.inf, 0, 0, 0, 0]), "non-finite"),
+        (np.zeros(6), "shape"),
+    ],
+)
 def test_bad_actions_raise(action, message):
     env = gym.make("CSOT/Scene-v0", obs_mode="state").unwrapped
     env.reset(seed=0)

@@ -6,20 +6,21 @@ import json
 import numpy as np
 import pytest
 
+from csot_bench.envs.registration import EPISODES_PER_TASK
 from csot_bench.episodes import lists
-from csot_bench.episodes.sampler import suite_tasks
-from csot_bench.episodes.spec import EpisodeSpec
+from csot_bench.spec import EpisodeSpec
+from csot_bench.suites import get_suite
 
 
-@pytest.mark.parametrize("suite,split,level", lists.all_lists())
+@pytest.mark.parametrize("suite,split,level", lists.all_lists(external=False))
 def test_list_matches_manifest_and_sampler(suite, split, level):
     episodes = lists.load_list(suite, split, level)
     assert lists.checksum(episodes) == lists.list_checksum(suite, split, level)
     # A change of the sampler or the pools under a released version must bump EPISODE_LIST_VERSION.
     assert lists.checksum(lists.draw_list(suite, split, level)) == lists.list_checksum(suite, split, level)
     counts = collections.Counter(e.task for e in episodes)
-    assert set(counts) == set(suite_tasks(suite, split, max(level, 1)))
-    assert set(counts.values()) == {lists.EPISODES_PER_TASK}
+    assert set(counts) == set(get_suite(suite).tasks(split, max(level, 1)))
+    assert set(counts.values()) == {EPISODES_PER_TASK}
     assert all(e.suite == suite and e.split == split and e.level == level for e in episodes)
 
 
@@ -42,10 +43,7 @@ def test_no_listed_episode_is_solved_at_reset(suite, split, level):
     """A listed episode whose goal already holds would score any agent, random included."""
     import gymnasium as gym
 
-    import csot_bench  # noqa: F401
-    from csot_bench.envs.registration import SUITE_IDS
-
-    env = gym.make(SUITE_IDS[suite], split=split, level=max(level, 1), obs_mode="state").unwrapped
+    env = gym.make(get_suite(suite).env_id, split=split, level=max(level, 1), obs_mode="state").unwrapped
     for episode in lists.load_list(suite, split, level):
         env.reset(options={"episode": episode})
         _, _, terminated, _, info = env.step(np.array([0, 0, 0, 0, 0, 0, -1], np.float32))

@@ -3,15 +3,21 @@
 import numpy as np
 import pytest
 
-from csot_bench.episodes.sampler import SUITES, sample_episode
+from csot_bench.episodes.sampler import sample_episode
 from csot_bench.factors import pools
+from csot_bench.suites import suite_names
 
 
 def test_discrete_pools_are_disjoint():
     for surface, split in pools.TEXTURES.items():
         assert not set(split["train"]) & set(split["test"]), surface
-    for name, table in [("objects", pools.OBJECTS), ("colors", pools.COLOR_POOLS), ("materials", pools.MATERIAL_POOLS),
-                        ("distractors", pools.DISTRACTOR_POOLS), ("stack bases", pools.STACK_BASES)]:
+    for name, table in [
+        ("objects", pools.OBJECTS),
+        ("colors", pools.COLOR_POOLS),
+        ("materials", pools.MATERIAL_POOLS),
+        ("distractors", pools.DISTRACTOR_POOLS),
+        ("stack bases", pools.STACK_BASES),
+    ]:
         assert not set(table["train"]) & set(table["test"]), name
     for relation, split in pools.RECEPTACLE_POOLS.items():
         assert not set(split["train"]) & set(split["test"]), relation
@@ -76,7 +82,7 @@ def test_object_test_split_draws_only_held_out_object_values(level):
 def test_no_train_split_ever_draws_a_held_out_task_combination():
     held_pairs = set(pools.TASK_HELD_OUT[1]["skill_object"])
     held_relations = set(pools.TASK_HELD_OUT[2]["skill_relation"])
-    for suite in SUITES:
+    for suite in suite_names(external=False):
         for e in _draw(suite, "train", 1, n=400, seed=1):
             assert (e.task, e.objects[0].category) not in held_pairs
             assert (e.task, e.relation) not in held_relations

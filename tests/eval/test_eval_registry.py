@@ -10,7 +10,16 @@ import types
 import numpy as np
 import pytest
 
-from csot_bench.agents import Agent, MissingCheckpointError, UnknownAgentError, list_agents, make_agent, registry
+from csot_bench.agents import (
+    Agent,
+    AgentEntry,
+    AgentError,
+    MissingCheckpointError,
+    UnknownAgentError,
+    list_agents,
+    make_agent,
+    registry,
+)
 
 
 class FakeLearned(Agent):
@@ -28,24 +37,30 @@ def fake_factory(checkpoint, **kwargs):
     return FakeLearned(checkpoint)
 
 
-fake_factory.requires_checkpoint = True
+def fake_agents():
+    """The plugin's one entry point: every agent it provides."""
+    return {"fake": AgentEntry("fake_csot_plugin:fake_factory", "a fake learned agent", requires_checkpoint=True)}
 
 
-@pytest.fixture
-def fake_plugin(monkeypatch):
-    """Install module `fake_csot_plugin` and an entry point `fake = fake_csot_plugin:fake_factory`."""
-    mod = types.ModuleType("fake_csot_plugin")
-    mod.fake_factory = fake_factory
-    monkeypatch.setitem(sys.modules, "fake_csot_plugin", mod)
-    ep = importlib.metadata.EntryPoint("fake", "fake_csot_plugin:fake_factory", registry.ENTRY_POINT_GROUP)
+def _install(monkeypatch, *eps):
     real = importlib.metadata.entry_points
 
     def entry_points(**kw):
         if kw.get("group") == registry.ENTRY_POINT_GROUP:
-            return importlib.metadata.EntryPoints([ep])
+            return importlib.metadata.EntryPoints(eps)
         return real(**kw)
 
     monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
+
+
+@pytest.fixture
+def fake_plugin(monkeypatch):
+    """Install module `fake_csot_plugin` and the entry point `fake_plugin = fake_csot_plugin:fake_agents`."""
+    mod = types.ModuleType("fake_csot_plugin")
+    mod.fake_factory, mod.fake_agents = fake_factory, fake_agents
+    monkeypatch.setitem(sys.modules, "fake_csot_plugin", mod)
+    ep = importlib.metadata.EntryPoint("fake_plugin", "fake_csot_plugin:fake_agents", registry.ENTRY_POINT_GROUP)
+    _install(monkeypatch, ep)
     return ep
 
 
@@ -66,7 +81,7 @@ def test_unknown_agent_lists_known_ones():
 
 
 def test_plugin_loaded_by_name_and_checkpoint_required(fake_plugin, tmp_path):
-    assert list_agents()["fake"] == "plugin fake_csot_plugin:fake_factory"
+    assert list_agents()["fake"] == "a fake learned agent"
     with pytest.raises(MissingCheckpointError, match="'fake' needs weights: pass --checkpoint"):
         make_agent("fake")
     with pytest.raises(ValueError, match="does not exist"):
@@ -84,11 +99,33 @@ def test_cli_says_when_weights_are_missing(fake_plugin, tmp_path, capsys):
     assert "known agents: fake, random, scripted" in capsys.readouterr().err
 
 
+def test_plugin_failing_to_import_is_a_clean_agent_error(monkeypatch):
+    broken = importlib.metadata.EntryPoint("broken", "no_such_plugin_module:agents", registry.ENTRY_POINT_GROUP)
+    _install(monkeypatch, broken)
+    assert "no_such_plugin_module" in list_agents()["broken"] and "random" in list_agents()
+    with pytest.raises(AgentError, match="no_such_plugin_module"):
+        make_agent("broken")
+    assert make_agent("random").name == "random"  # the built-ins still work
+    mod = types.ModuleType("fake_csot_plugin")
+    mod.fake_agents = lambda: {"fake": AgentEntry("no_such_factory_module:make", "factory fails to import")}
+    monkeypatch.setitem(sys.modules, "fake_csot_plugin", mod)
+    _install(
+        monkeypatch, importlib.metadata.EntryPoint("p", "fake_csot_plugin:fake_agents", registry.ENTRY_POINT_GROUP)
+    )
+    with pytest.raises(AgentError, match="no_such_factory_module"):
+        make_agent("fake")
+
+
 def test_csot_bench_never_imports_torch_or_the_agent_package():
+    """Nothing of csot_bench imports torch; the agent package is imported only to list its agents (its light
+    configuration modules), never torch."""
     code = (
         "import sys, csot_bench.eval.cli, csot_bench.leaderboard.cli, csot_bench.agents as a; "
-        "a.make_agent('random'); a.list_agents(); "
+        "a.make_agent('random'); "
         "bad = [m for m in sys.modules if m.split('.')[0] in ('torch', 'trirelvla_agent')]; "
+        "assert not bad, bad; "
+        "a.list_agents(); "
+        "bad = [m for m in sys.modules if m.split('.')[0] == 'torch']; "
         "assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

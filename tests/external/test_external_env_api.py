@@ -9,9 +9,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env, data_equivalence
 
 import csot_bench  # noqa: F401
-from csot_bench.external.registration import EXTERNAL_SUITE_IDS
+from csot_bench.suites import get_suite, suite_names
 
-IDS = list(EXTERNAL_SUITE_IDS.values())
+IDS = [get_suite(s).env_id for s in suite_names(external=True)]
 ONE_TASK = {"CSOT/MetaWorld-Scene-v0": "push-v3", "CSOT/Fetch-Scene-v0": "push"}
 
 
@@ -108,8 +108,14 @@ def test_spec_needs_the_same_split():
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [({"split": "val"}, "'val'"), ({"level": 4}, "4"), ({"obs_mode": "rgb-d"}, "'rgb-d'"),
-     ({"cameras": ["sideview"]}, "'sideview'"), ({"task": "stack"}, "'stack'"), ({"image_size": 8}, "8")],
+    [
+        ({"split": "val"}, "'val'"),
+        ({"level": 4}, "4"),
+        ({"obs_mode": "rgb-d"}, "'rgb-d'"),
+        ({"cameras": ["sideview"]}, "'sideview'"),
+        ({"task": "stack"}, "'stack'"),
+        ({"image_size": 8}, "8"),
+    ],
 )
 def test_bad_kwargs_name_the_value(kwargs, match):
     with pytest.raises(ValueError, match=match):

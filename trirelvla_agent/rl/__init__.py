@@ -1,1 +1,1 @@
-"""Reinforcement-learning baselines on the privileged `state` observation (stable-baselines3 SAC and PPO)."""
+"""The env the online RL agents (stable-baselines3 SAC and PPO) train on: one task, privileged `state` observations."""

@@ -1,1 +1,2 @@
-"""Generic training for every registered agent: `csot-train` (cli), the trainer loop and its checkpoints."""
+"""Training of every agent: `csot-train` (cli), the trainer loop of the agents learned from demonstrations and its
+checkpoints (trainer, checkpoint), and the runs of the agents that learn online from reward (online)."""

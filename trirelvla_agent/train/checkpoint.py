@@ -1,8 +1,8 @@
 """Training-state checkpoints in safetensors + JSON (never pickle): AdamW moments, step, RNG.
 
-Layout of one checkpoint folder: the policy's own `save_pretrained` files plus `optimizer.safetensors`
-(per-parameter moments keyed `<param name>::<state key>`, and the torch RNG state) and `trainer_state.json`
-(step, stage, parameter names in optimizer order, the param-group hyper-parameters).
+Layout of one checkpoint folder: the policy's own `save_pretrained` files (loaded back with its `load_weights`)
+plus `optimizer.safetensors` (per-parameter moments keyed `<param name>::<state key>`, and the torch RNG state)
+and `trainer_state.json` (step, stage, parameter names in optimizer order, the param-group hyper-parameters).
 """
 
 from __future__ import annotations
@@ -64,12 +64,6 @@ def load_training_state(directory: Path, model: nn.Module, optimizer: torch.opti
                 g[k] = tuple(v) if isinstance(v, list) else v
     torch.set_rng_state(tensors["__rng_state__"])
     return info
-
-
-def load_policy_weights(directory: Path, model: nn.Module, weights_file: str = "model.safetensors") -> None:
-    """Load a checkpoint's safetensors weights into an already-built policy (strict)."""
-    state = load_file(str(directory / weights_file))
-    model.load_state_dict(state, strict=True)
 
 
 def latest_checkpoint(stage_dir: Path) -> Path | None:

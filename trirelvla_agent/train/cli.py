@@ -1,155 +1,187 @@
-"""`csot-train`: train any registered agent on CSOT-Bench demo files (paper §4.2 stages for TriRelVLA).
+"""`csot-train`: train any agent of `trirelvla_agent.policies`: on CSOT-Bench demo files (TriRelVLA in the
+stages of paper §4.2, the image baselines in one), or online from reward (the SB3 agents, on one task).
 
     csot-train --agent trirelvla --data demos/*.hdf5 --preset tiny --stage all --steps 200 --output-dir runs/x
+    csot-train --agent sb3-ppo --task reach --steps 20000 --output-dir runs/ppo
     torchrun --nproc_per_node 2 -m trirelvla_agent.train.cli --agent trirelvla --data ... (data-parallel)
     csot-train --list-agents
 
-Stage defaults (learning rate, batch size) come from the agent config's `stage_lr` / `stage_batch_size`
-(the paper's 1e-4/64, 2e-5/32, 1e-5/32); `--lr` / `--batch-size` override them for every stage.
+Stage defaults (learning rate, batch size, weight decay) come from the agent config's `stage_settings`
+(TriRelVLA: the paper's 1e-4/64, 2e-5/32, 1e-5/32); --lr / --batch-size override them for every stage.
+--set FIELD=VALUE sets any field of the agent's config.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from trirelvla_agent.registry import available_agents, get_agent, make_config
+from csot_bench.cliargs import (
+    ArgumentParser,
+    UsageError,
+    add_dataclass_arguments,
+    check_fields,
+    dataclass_from_args,
+    parse_assignments,
+    run_command,
+)
+from trirelvla_agent.policies.common.configuration import PolicyConfig
+from trirelvla_agent.policies.factory import available_agents, get_config_class, get_policy_class
+from trirelvla_agent.train.online import OnlineTrainConfig, train_online
 
-logger = logging.getLogger("csot-train")
+PROG = "csot-train"
+logger = logging.getLogger(PROG)
 
 
-def _parse_value(text: str) -> Any:
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
+@dataclass
+class TrainRunConfig:
+    """The options of one `csot-train` run."""
+
+    agent: str = "trirelvla"
+    """Agent to train (see --list-agents)."""
+    data: tuple[str, ...] = field(default=(), metadata={"metavar": "PATH"})
+    """Demo HDF5 files (written by csot-generate); needed by every agent that learns from demonstrations."""
+    preset: str = "tiny"
+    """Size preset of the agent's config (TriRelVLA: tiny, small, paper; the image baselines: tiny, small)."""
+    stage: str = field(default="all", metadata={"choices": ("1", "2", "3", "all")})
+    """Training stage(s) of an agent trained in stages (TriRelVLA: 1, 2, 3); the others have a single one."""
+    steps: int = 1000
+    """Optimizer steps per stage (online RL agents: environment steps)."""
+    batch_size: int | None = None
+    """Global batch size (default: the stage's, from the agent config)."""
+    lr: float | None = None
+    """Learning rate (default: the stage's, from the agent config)."""
+    output_dir: str = "runs/csot-train"
+    """Checkpoints and metrics folder (one sub-folder per stage: stage<k>/, or train/)."""
+    init_from: str | None = field(default=None, metadata={"metavar": "DIR"})
+    """Checkpoint folder whose weights start the run."""
+    resume: bool = False
+    """Continue from the latest checkpoint in --output-dir."""
+    seed: int = 0
+    """Seed of initialisation and data order."""
+    num_workers: int = 0
+    """DataLoader workers."""
+    log_every: int = 10
+    """Steps between metric logs."""
+    save_every: int = 500
+    """Steps between checkpoints."""
+    max_windows: int | None = None
+    """Use only the first N windows of the data."""
+    ablation: str | None = None
+    """Named ablation of the agent's config (TriRelVLA: e.g. no_graph, basic)."""
+    task: str | None = None
+    """Online RL agents (sb3-*): the task to train on."""
+    suite: str | None = None
+    """Online RL agents (sb3-*): the suite whose train split is used."""
+    set: tuple[str, ...] = field(default=(), metadata={"metavar": "FIELD=VALUE"})
+    """Config overrides, values as JSON (e.g. use_bottleneck=false d_model=128)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="csot-train", description=__doc__.split("\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
-    )
-    p.add_argument("--list-agents", action="store_true", help="list registered agents and exit")
-    p.add_argument("--agent", default="trirelvla", help="registered agent name (see --list-agents)")
-    p.add_argument("--data", nargs="+", help="demo HDF5 files")
-    p.add_argument("--preset", default="tiny", help="model size preset: tiny, small or paper")
-    p.add_argument("--stage", default="all", choices=["1", "2", "3", "all"], help="training stage(s)")
-    p.add_argument("--steps", type=int, default=1000, help="optimizer steps per stage")
-    p.add_argument("--batch-size", type=int, default=None, help="global batch size (default: the stage's)")
-    p.add_argument("--lr", type=float, default=None, help="learning rate (default: the stage's)")
-    p.add_argument("--output-dir", default="runs/csot-train", help="checkpoints and metrics folder")
-    p.add_argument("--init-from", default=None, help="checkpoint folder whose weights start the run")
-    p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint in --output-dir")
-    p.add_argument("--seed", type=int, default=0, help="seed of initialisation and data order")
-    p.add_argument("--num-workers", type=int, default=0, help="DataLoader workers")
-    p.add_argument("--log-every", type=int, default=10, help="steps between metric logs")
-    p.add_argument("--save-every", type=int, default=500, help="steps between checkpoints")
-    p.add_argument("--max-windows", type=int, default=None, help="use only the first N windows of the data")
-    p.add_argument("--ablation", default=None, help="named ablation of the agent (e.g. no_graph, basic)")
-    p.add_argument("--task", default=None, help="online RL agents (sb3-*): the task to train on")
-    p.add_argument("--suite", default=None, help="online RL agents (sb3-*): the suite whose train split is used")
-    p.add_argument(
-        "--set",
-        nargs="*",
-        default=[],
-        metavar="FIELD=VALUE",
-        help="config overrides, values as JSON (e.g. use_bottleneck=false d_model=128)",
-    )
+    p = ArgumentParser(prog=PROG, description=__doc__)
+    p.add_argument("--list-agents", action="store_true", help="list the agents with their descriptions and exit")
+    add_dataclass_arguments(p, TrainRunConfig)
     return p
 
 
-def _config(args: argparse.Namespace) -> Any:
-    spec = get_agent(args.agent)
+def agent_config(run: TrainRunConfig) -> PolicyConfig:
+    """The agent's config: its preset, then the named ablation, then the `--set` fields (each checked)."""
+    config_cls = get_config_class(run.agent)
     overrides: dict[str, Any] = {}
-    if args.ablation:
-        table = getattr(spec.config_cls, "ablations", {})
-        if args.ablation not in table:
-            raise SystemExit(f"csot-train: unknown ablation {args.ablation!r} for {args.agent}; known: {sorted(table)}")
-        overrides.update(table[args.ablation])
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise SystemExit(f"csot-train: --set expects FIELD=VALUE, got {item!r}")
-        overrides[key] = _parse_value(value)
-    return make_config(args.agent, args.preset, **overrides)
+    if run.ablation:
+        if run.ablation not in config_cls.ablations:
+            raise UsageError(
+                f"unknown ablation {run.ablation!r} for {run.agent}; known: {sorted(config_cls.ablations)}"
+            )
+        overrides.update(config_cls.ablations[run.ablation])
+    sets = parse_assignments(run.set, "--set")
+    check_fields(config_cls, sets, "--set")
+    overrides.update(sets)
+    return config_cls.from_preset(run.preset, **overrides)
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
-    if args.list_agents:
-        for name, spec in available_agents().items():
-            sys.stdout.write(f"{name:16s} {spec.description}\n")
+def train(run: TrainRunConfig) -> int:
+    """Train the agent of `run`; user errors raise UsageError / ValueError (one line through `main`)."""
+    policy_cls = get_policy_class(run.agent)
+    if policy_cls.learns_online:  # learns from reward in the env: no demonstrations, no stages
+        final = train_online(
+            OnlineTrainConfig(
+                agent=run.agent, task=run.task, suite=run.suite, steps=run.steps, seed=run.seed,
+                output_dir=run.output_dir, set=run.set,
+            )
+        )  # fmt: skip
+        logger.info("done: %s", final)
+        sys.stdout.write(f"{final}\n")
         return 0
-    if hasattr(get_agent(args.agent).config_cls, "train"):  # online RL: the agent's config trains itself in the env
-        from trirelvla_agent.rl.train import main as rl_main
-
-        rl_argv = ["--agent", args.agent, "--steps", str(args.steps), "--seed", str(args.seed), "--output-dir", args.output_dir]
-        rl_argv += ["--task", args.task] if args.task else []
-        rl_argv += ["--suite", args.suite] if args.suite else []
-        rl_argv += ["--set", *args.set] if args.set else []
-        return rl_main(rl_argv)
-    if not args.data:
-        raise SystemExit("csot-train: --data PATH [PATH ...] is required")
-    missing = [d for d in args.data if not Path(d).is_file()]
+    config = agent_config(run)
+    if not run.data:
+        raise UsageError(f"--data PATH [PATH ...] is required: demo files written by csot-generate ({run.agent})")
+    missing = [d for d in run.data if not Path(d).is_file()]
     if missing:
-        raise SystemExit(f"csot-train: data files not found: {missing}")
+        raise UsageError(f"data files not found: {missing}")
 
     import torch
 
     from trirelvla_agent.data import DemoWindowDataset
-    from trirelvla_agent.train.checkpoint import load_policy_weights
     from trirelvla_agent.train.trainer import TrainConfig, dist_info, train_stage
 
-    config = _config(args)
-    torch.manual_seed(args.seed)  # parameter initialisation
-    policy = get_agent(args.agent).policy_cls(config)
-    keys = getattr(policy, "dataset_keys", None)  # available keys -> the ones this policy reads
+    torch.manual_seed(run.seed)  # parameter initialisation
+    policy = policy_cls(config)
     dataset = DemoWindowDataset(
-        args.data,
-        obs_horizon=getattr(config, "obs_horizon", 1),
-        action_horizon=getattr(config, "chunk_size", 1),
-        keys=keys,
-        max_windows=args.max_windows,
+        run.data,
+        obs_horizon=config.obs_horizon,
+        action_horizon=config.chunk_size,
+        keys=policy.dataset_keys,  # available keys -> the ones this policy reads
+        max_windows=run.max_windows,
     )
-    if hasattr(policy, "set_normalization"):
-        policy.set_normalization(dataset.stats)
-    if args.init_from:
-        init = Path(args.init_from)
-        init_cfg = json.loads((init / "config.json").read_text())
-        if init_cfg.get("lora_applied") and hasattr(policy, "set_stage"):
-            policy.set_stage(3)
-        load_policy_weights(init, policy)
-    stages = [1, 2, 3] if args.stage == "all" else [int(args.stage)]
-    if not hasattr(policy, "set_stage"):
-        stages = [None]
+    policy.set_normalization(dataset.stats)
+    if run.init_from:
+        policy.load_weights(run.init_from)
+    if policy_cls.stages == (None,):
+        stages: list[int | None] = [None]
+    else:
+        stages = list(policy_cls.stages) if run.stage == "all" else [int(run.stage)]
     rank = dist_info()[0]
     final = None
     for stage in stages:
-        i = (stage or 1) - 1
-        lr = args.lr if args.lr is not None else getattr(config, "stage_lr", (1e-4,) * 3)[i]
-        bs = args.batch_size if args.batch_size is not None else getattr(config, "stage_batch_size", (32,) * 3)[i]
+        settings = config.stage_settings(stage)
         cfg = TrainConfig(
-            output_dir=args.output_dir,
-            steps=args.steps,
-            batch_size=bs,
-            lr=lr,
-            weight_decay=getattr(config, "weight_decay", 0.01),
-            seed=args.seed,
-            num_workers=args.num_workers,
-            log_every=args.log_every,
-            save_every=args.save_every,
-            resume=args.resume,
+            output_dir=run.output_dir,
+            steps=run.steps,
+            batch_size=run.batch_size if run.batch_size is not None else settings.batch_size,
+            lr=run.lr if run.lr is not None else settings.lr,
+            weight_decay=settings.weight_decay,
+            seed=run.seed,
+            num_workers=run.num_workers,
+            log_every=run.log_every,
+            save_every=run.save_every,
+            resume=run.resume,
             stage=stage,
         )
         final = train_stage(policy, dataset, cfg)
     if rank == 0:
         logger.info("done: %s", final)
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of `csot-train`; returns the exit status (2: a user error, printed as one line)."""
+    parser = build_parser()
+
+    def run() -> int:
+        args = parser.parse_args(argv)
+        logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+        if args.list_agents:
+            for name, config_cls in available_agents().items():
+                sys.stdout.write(f"{name:16s} {config_cls.description}\n")
+            return 0
+        return train(dataclass_from_args(TrainRunConfig, args))
+
+    return run_command(PROG, run)
 
 
 if __name__ == "__main__":

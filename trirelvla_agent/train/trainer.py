@@ -1,4 +1,6 @@
-"""A generic trainer for any policy with `forward(batch) -> (loss, logs)` and `save_pretrained(dir)`.
+"""The generic trainer of every policy learned from demonstrations (`PreTrainedPolicy` with `learns_online` False):
+it calls `set_stage(stage)`, `forward(batch) -> (loss, logs)`, `after_optimizer_step()`, `save_pretrained(dir)` and
+`load_weights(dir)`.
 
 It runs single-process, or data-parallel (DDP) when launched by `torchrun` or `accelerate launch` (both set
 RANK / WORLD_SIZE / LOCAL_RANK): gloo on CPU, NCCL on GPUs, with no code change. Per stage it saves
@@ -21,13 +23,8 @@ from torch import nn
 from torch.utils.data import DataLoader, Dataset, Sampler
 from tqdm.auto import tqdm
 
-from trirelvla_agent.train.checkpoint import (
-    STATE_FILE,
-    latest_checkpoint,
-    load_policy_weights,
-    load_training_state,
-    save_training_state,
-)
+from trirelvla_agent.policies.common.pretrained import PreTrainedPolicy
+from trirelvla_agent.train.checkpoint import STATE_FILE, latest_checkpoint, load_training_state, save_training_state
 
 logger = logging.getLogger(__name__)
 
@@ -59,7 +56,7 @@ class TrainConfig:
     resume: bool = False
     """Continue from the stage's latest checkpoint if there is one."""
     stage: int | None = None
-    """Training stage passed to `policy.set_stage` (None: the policy has no stages)."""
+    """Training stage passed to `policy.set_stage` (None: the policy has a single stage)."""
 
     def __post_init__(self) -> None:
         for name in ("steps", "batch_size", "log_every", "save_every"):
@@ -97,11 +94,11 @@ class EpochSampler(Sampler[int]):
         return self.n // self.world - self.skip * self.bs
 
 
-def _unwrap(model: nn.Module) -> nn.Module:
+def _unwrap(model: nn.Module) -> PreTrainedPolicy:
     return model.module if isinstance(model, nn.parallel.DistributedDataParallel) else model
 
 
-def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
+def train_stage(policy: PreTrainedPolicy, dataset: Dataset, cfg: TrainConfig) -> Path:
     """Train `policy` for `cfg.steps` steps; returns the stage's final checkpoint folder."""
     rank, world, local_rank = dist_info()
     device = torch.device(f"cuda:{local_rank}") if torch.cuda.is_available() else torch.device("cpu")
@@ -110,11 +107,11 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
     final = stage_dir / "final"
     if cfg.resume and (final / STATE_FILE).is_file():
         logger.info("stage %s already finished in %s", cfg.stage, final)
-        if cfg.stage is not None and hasattr(policy, "set_stage"):
+        if cfg.stage is not None:
             policy.set_stage(cfg.stage)
-        load_policy_weights(final, policy)
+        policy.load_weights(final)
         return final
-    if cfg.stage is not None and hasattr(policy, "set_stage"):
+    if cfg.stage is not None:
         groups = policy.set_stage(cfg.stage)
         logger.info("stage %d: training %s", cfg.stage, ", ".join(groups))
     policy.to(device).train()
@@ -125,7 +122,7 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
     step = 0
     ckpt = latest_checkpoint(stage_dir) if cfg.resume else None
     if ckpt is not None:
-        load_policy_weights(ckpt, policy)
+        policy.load_weights(ckpt)
         step = int(load_training_state(ckpt, policy, opt)["step"])
         logger.info("resumed stage %s from %s at step %d", cfg.stage, ckpt, step)
     model: nn.Module = policy
@@ -152,9 +149,7 @@ def train_stage(policy: nn.Module, dataset: Dataset, cfg: TrainConfig) -> Path:
             if cfg.grad_clip > 0:
                 logs["grad_norm"] = float(torch.nn.utils.clip_grad_norm_(params, cfg.grad_clip))
             opt.step()
-            after_step = getattr(_unwrap(model), "after_optimizer_step", None)
-            if after_step is not None:  # e.g. Diffusion Policy's EMA weights
-                after_step()
+            _unwrap(model).after_optimizer_step()
             step += 1
             bar.update(1)
             if rank == 0 and (step % cfg.log_every == 0 or step == cfg.steps):

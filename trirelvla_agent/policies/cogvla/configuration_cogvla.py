@@ -6,8 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from trirelvla_agent.policies.common.configuration_common import BaselineConfig
-from trirelvla_agent.registry import register_agent
+from trirelvla_agent.policies.common.configuration import BaselineConfig
 
 
 @dataclass
@@ -15,6 +14,9 @@ class CogVLAConfig(BaselineConfig):
     """CogVLA: FiLM-routed aggregation tokens, in-LLM pruning after `prune_layer`, parallel action slots."""
 
     agent_name: ClassVar[str] = "cogvla"
+    description: ClassVar[str] = (
+        "CogVLA (2025): instruction-FiLM aggregation tokens, visual token pruning inside the LLM, parallel action chunk"
+    )
     preset_overrides: ClassVar[dict[str, dict[str, Any]]] = {
         "tiny": {},
         "small": {"n_agg_tokens": 32, "prune_layer": 2},
@@ -37,10 +39,3 @@ class CogVLAConfig(BaselineConfig):
         n_layers = int(self.backbones["qwen3"]["num_hidden_layers"])
         if self.prune_layer >= n_layers:
             raise ValueError(f"prune_layer={self.prune_layer}: must be below the LLM's {n_layers} layers")
-
-
-register_agent(
-    "cogvla",
-    CogVLAConfig,
-    "CogVLA (2025): instruction-FiLM aggregation tokens, visual token pruning inside the LLM, parallel action chunk",
-)

@@ -22,14 +22,13 @@ from typing import Any
 import torch
 from torch import nn
 
-from trirelvla_agent.backbones import build_qwen3
 from trirelvla_agent.policies.cogvla.configuration_cogvla import CogVLAConfig
-from trirelvla_agent.policies.common.encoders import PatchEncoder, masked_mean
+from trirelvla_agent.policies.common.backbones import build_qwen3
+from trirelvla_agent.policies.common.baseline import BaselinePolicy
+from trirelvla_agent.policies.common.encoders import PatchEncoder, masked_mean, select_top_k
+from trirelvla_agent.policies.common.heads import Projector
 from trirelvla_agent.policies.common.llm import bidirectional_tail, causal_allowed, llm_layers, positions
-from trirelvla_agent.policies.common.modeling_common import BaselinePolicy
-from trirelvla_agent.policies.semanticvla.modeling_semanticvla import select_top_k
-from trirelvla_agent.policies.trirelvla.heads import Projector
-from trirelvla_agent.policies.trirelvla.losses import l1_action_loss
+from trirelvla_agent.policies.common.losses import l1_action_loss
 
 
 class FiLM(nn.Module):

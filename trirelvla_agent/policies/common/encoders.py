@@ -1,10 +1,11 @@
-"""Observation encoders shared by the baselines (SigLIP / DINOv2 from `trirelvla_agent.backbones`).
+"""Observation encoders shared by the baselines (SigLIP / DINOv2 from `trirelvla_agent.policies.common.backbones`).
 
 - `PatchEncoder`: per-view patch tokens of SigLIP and DINOv2 on one grid, channel-fused as in Prismatic /
   OpenVLA (Karamcheti et al. 2024; Kim et al. 2024), or kept apart (SemanticVLA prunes SigLIP tokens and
   aggregates DINOv2 ones). Same preprocessing as TriRelVLA's `MultimodalEmbedding`, without the 3D positions.
 - `TextEmbedding`: a learned WordPiece embedding for the baselines that have no LLM (Diffusion Policy, Octo).
 - `masked_mean`: mean over valid tokens.
+- `select_top_k`: the k best-scored tokens, gated by their score (SemanticVLA's selection, CogVLA's pruning).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from trirelvla_agent.backbones import build_dinov2, build_siglip
+from trirelvla_agent.policies.common.backbones import build_dinov2, build_siglip
 
 _SIGLIP_MEAN, _SIGLIP_STD = (0.5, 0.5, 0.5), (0.5, 0.5, 0.5)
 _DINO_MEAN, _DINO_STD = (0.485, 0.456, 0.406), (0.229, 0.224, 0.225)
@@ -25,6 +26,15 @@ def masked_mean(x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     """x: (B, L, D), mask: (B, L) 1 = valid -> (B, D)."""
     m = mask.to(x.dtype).unsqueeze(-1)
     return (x * m).sum(1) / m.sum(1).clamp_min(1.0)
+
+
+def select_top_k(tokens: torch.Tensor, scores: torch.Tensor, k: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """tokens (B, N, D), scores (B, N) -> the k best tokens in their original order, gated by sigmoid(score)
+    (B, k, D), and their indices (B, k)."""
+    idx = scores.topk(min(k, scores.shape[1]), dim=1).indices.sort(dim=1).values  # (B, k)
+    kept = tokens.gather(1, idx.unsqueeze(-1).expand(-1, -1, tokens.shape[-1]))
+    gate = torch.sigmoid(scores.gather(1, idx)).unsqueeze(-1)
+    return kept * gate, idx
 
 
 def _resize(x: torch.Tensor, size: int) -> torch.Tensor:

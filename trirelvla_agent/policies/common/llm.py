@@ -1,4 +1,4 @@
-"""Running the Qwen3 decoder of `trirelvla_agent.backbones` with an explicit attention pattern.
+"""Running the Qwen3 decoder of `trirelvla_agent.policies.common.backbones` with an explicit attention pattern.
 
 `Qwen3Model.forward` takes a precomputed mask mapping `{"full_attention": (B, 1, S, S)}` as its
 `attention_mask`; an additive float mask works for both the `sdpa` and the `eager` kernels. This lets a

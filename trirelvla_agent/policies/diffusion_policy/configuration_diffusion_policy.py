@@ -6,15 +6,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from trirelvla_agent.policies.common.configuration_common import BaselineConfig
-from trirelvla_agent.registry import register_agent
+from trirelvla_agent.policies.common.configuration import BaselineConfig
 
 
 @dataclass
-class DiffusionPolicyConfig(BaselineConfig):
+class DiffusionConfig(BaselineConfig):
     """CNN-based Diffusion Policy: To observation frames, a horizon of `chunk_size` actions, `n_action_steps` run."""
 
     agent_name: ClassVar[str] = "diffusion-policy"
+    description: ClassVar[str] = (
+        "Diffusion Policy (Chi et al. 2023): CNN encoders + FiLM 1D U-Net denoiser, DDPM training, DDIM sampling, EMA"
+    )
     preset_overrides: ClassVar[dict[str, dict[str, Any]]] = {
         "tiny": {},
         "small": {"down_dims": (64, 128, 256), "vision_channels": 32, "vision_dim": 128},
@@ -75,10 +77,3 @@ class DiffusionPolicyConfig(BaselineConfig):
             )
         if not 0.0 < self.ema_max_decay < 1.0:
             raise ValueError(f"ema_max_decay={self.ema_max_decay}: must be in (0, 1)")
-
-
-register_agent(
-    "diffusion-policy",
-    DiffusionPolicyConfig,
-    "Diffusion Policy (Chi et al. 2023): CNN encoders + FiLM 1D U-Net denoiser, DDPM training, DDIM sampling, EMA",
-)

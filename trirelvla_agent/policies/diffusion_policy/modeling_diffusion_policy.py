@@ -11,8 +11,8 @@ an EMA copy of the networks (power warm-up 0.75) used for acting.
 Changed for the small scale and for this benchmark: ResNet-18 -> a 2-block ResNet, U-Net widths (256, 512, 1024)
 -> (32, 64, 128), no random-crop augmentation; a learned mean-pooled WordPiece embedding of the instruction is
 added to the global condition (the original is single-task); the prediction horizon starts at the current frame
-(the original's Tp starts To-1 frames back); the EMA is updated at the start of each training forward (the
-generic trainer has no after-step hook), so it lags one step.
+(the original's Tp starts To-1 frames back); the EMA is updated at the start of each training forward, so it
+lags one step.
 """
 
 from __future__ import annotations
@@ -23,17 +23,17 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from trirelvla_agent.policies.common.baseline import BaselinePolicy
 from trirelvla_agent.policies.common.diffusion import EMA, NoiseSchedule
 from trirelvla_agent.policies.common.encoders import TextEmbedding, masked_mean
-from trirelvla_agent.policies.common.modeling_common import BaselinePolicy
-from trirelvla_agent.policies.diffusion_policy.configuration_diffusion_policy import DiffusionPolicyConfig
+from trirelvla_agent.policies.diffusion_policy.configuration_diffusion_policy import DiffusionConfig
 from trirelvla_agent.policies.diffusion_policy.unet1d import ConditionalUnet1D, ImageEncoder
 
 
 class DiffusionNets(nn.Module):
     """Everything with weights that the EMA averages: observation encoders and the denoiser."""
 
-    def __init__(self, config: DiffusionPolicyConfig) -> None:
+    def __init__(self, config: DiffusionConfig) -> None:
         super().__init__()
         c = config
         self.image_encoders = nn.ModuleList(
@@ -56,12 +56,12 @@ class DiffusionNets(nn.Module):
         return torch.cat([obs, lang], dim=-1)
 
 
-class DiffusionPolicyPolicy(BaselinePolicy):
+class DiffusionPolicy(BaselinePolicy):
     """Observation -> condition -> DDIM-denoised action horizon (B, Tp, A)."""
 
-    config_class = DiffusionPolicyConfig
+    config_class = DiffusionConfig
 
-    def __init__(self, config: DiffusionPolicyConfig, tokenizer: Any = None) -> None:
+    def __init__(self, config: DiffusionConfig, tokenizer: Any = None) -> None:
         super().__init__(config, tokenizer)
         self.nets = DiffusionNets(config)
         self.schedule = NoiseSchedule(config.num_train_timesteps)

@@ -6,8 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from trirelvla_agent.policies.common.configuration_common import BaselineConfig
-from trirelvla_agent.registry import register_agent
+from trirelvla_agent.policies.common.configuration import BaselineConfig
 
 
 @dataclass
@@ -15,6 +14,9 @@ class OctoConfig(BaselineConfig):
     """Octo: task tokens, per-frame observation tokens and readout tokens in one block-causal transformer."""
 
     agent_name: ClassVar[str] = "octo"
+    description: ClassVar[str] = (
+        "Octo (Octo Model Team 2024): block-causal transformer over task/observation/readout tokens, diffusion head"
+    )
     preset_overrides: ClassVar[dict[str, dict[str, Any]]] = {
         "tiny": {},
         "small": {"d_model": 128, "layers": 4, "heads": 4, "patch_size": 16, "head_dim": 256},
@@ -56,10 +58,3 @@ class OctoConfig(BaselineConfig):
             raise ValueError(f"d_model={self.d_model} is not divisible by heads={self.heads}")
         if self.image_size % self.patch_size:
             raise ValueError(f"patch_size={self.patch_size} does not divide image_size={self.image_size}")
-
-
-register_agent(
-    "octo",
-    OctoConfig,
-    "Octo (Octo Model Team 2024): block-causal transformer over task/observation/readout tokens, diffusion head",
-)

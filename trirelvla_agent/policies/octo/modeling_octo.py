@@ -21,9 +21,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from trirelvla_agent.policies.common.baseline import BaselinePolicy
 from trirelvla_agent.policies.common.diffusion import NoiseSchedule, timestep_embedding
 from trirelvla_agent.policies.common.encoders import TextEmbedding
-from trirelvla_agent.policies.common.modeling_common import BaselinePolicy
 from trirelvla_agent.policies.octo.configuration_octo import OctoConfig
 
 TASK, OBS, READOUT = 0, 1, 2

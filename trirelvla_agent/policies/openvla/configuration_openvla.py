@@ -6,8 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from trirelvla_agent.policies.common.configuration_common import BaselineConfig
-from trirelvla_agent.registry import register_agent
+from trirelvla_agent.policies.common.configuration import BaselineConfig
 
 
 @dataclass
@@ -15,6 +14,9 @@ class OpenVLAConfig(BaselineConfig):
     """OpenVLA: one third-person image, one action per step as `action_dim` tokens of `n_bins` bins."""
 
     agent_name: ClassVar[str] = "openvla"
+    description: ClassVar[str] = (
+        "OpenVLA (Kim et al. 2024): SigLIP+DINOv2 patches -> projector -> Qwen3, 256-bin action tokens, autoregressive CE"
+    )
     preset_overrides: ClassVar[dict[str, dict[str, Any]]] = {"tiny": {}, "small": {"max_text_len": 32}}
     int_fields: ClassVar[tuple[str, ...]] = ("n_bins",)
 
@@ -36,10 +38,3 @@ class OpenVLAConfig(BaselineConfig):
             raise ValueError(f"n_bins={self.n_bins}: must be below the LLM vocabulary size {vocab}")
         if self.chunk_size != 1:
             raise ValueError(f"chunk_size={self.chunk_size}: OpenVLA decodes one action per step (use openvla-oft)")
-
-
-register_agent(
-    "openvla",
-    OpenVLAConfig,
-    "OpenVLA (Kim et al. 2024): SigLIP+DINOv2 patches -> projector -> Qwen3, 256-bin action tokens, autoregressive CE",
-)

@@ -8,7 +8,7 @@ OpenVLA's action tokenization: each dimension of the q01/q99-normalised action i
 cross-entropy on the action tokens only (teacher forcing), and inference decodes the 7 tokens autoregressively
 (greedy) and maps them back to bin centres. One third-person image, one action per step, no proprioception.
 
-Changed for the small scale: Llama-2-7B -> the tiny random Qwen3 of `trirelvla_agent.backbones` (a
+Changed for the small scale: Llama-2-7B -> the tiny random Qwen3 of `policies.common.backbones` (a
 `qwen3_path` loads a real one), SigLIP-so400m / DINOv2-L -> their tiny random configs, the LM head is tied to
 the input embedding and evaluated on the 256 action rows only, decoding recomputes the prefix at each of the 7
 steps (no KV cache; identical outputs), and the instruction (left padded) comes before the visual tokens so that
@@ -22,12 +22,12 @@ from typing import Any
 import torch
 import torch.nn.functional as F
 
-from trirelvla_agent.backbones import build_qwen3
+from trirelvla_agent.policies.common.backbones import build_qwen3
+from trirelvla_agent.policies.common.baseline import BaselinePolicy
 from trirelvla_agent.policies.common.encoders import PatchEncoder
+from trirelvla_agent.policies.common.heads import Projector
 from trirelvla_agent.policies.common.llm import causal_allowed, positions, run_llm
-from trirelvla_agent.policies.common.modeling_common import BaselinePolicy
 from trirelvla_agent.policies.openvla.configuration_openvla import OpenVLAConfig
-from trirelvla_agent.policies.trirelvla.heads import Projector
 
 
 class OpenVLAPolicy(BaselinePolicy):

@@ -6,8 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from trirelvla_agent.policies.common.configuration_common import BaselineConfig
-from trirelvla_agent.registry import register_agent
+from trirelvla_agent.policies.common.configuration import BaselineConfig
 
 
 @dataclass
@@ -15,6 +14,9 @@ class OpenVLAOFTConfig(BaselineConfig):
     """OpenVLA-OFT: third-person + wrist views, proprio token, chunk_size x action_dim parallel action slots."""
 
     agent_name: ClassVar[str] = "openvla-oft"
+    description: ClassVar[str] = (
+        "OpenVLA-OFT (Kim et al. 2025): OpenVLA tokens, parallel decoding of an action chunk, L1 regression"
+    )
     preset_overrides: ClassVar[dict[str, dict[str, Any]]] = {"tiny": {}, "small": {"max_text_len": 32}}
     int_fields: ClassVar[tuple[str, ...]] = ("head_dim",)
 
@@ -24,10 +26,3 @@ class OpenVLAOFTConfig(BaselineConfig):
     """Width of the MLP action head that maps the action slots' hidden states to actions."""
     lr: float = 3e-4
     """AdamW learning rate."""
-
-
-register_agent(
-    "openvla-oft",
-    OpenVLAOFTConfig,
-    "OpenVLA-OFT (Kim et al. 2025): OpenVLA tokens, parallel decoding of an action chunk, L1 regression",
-)

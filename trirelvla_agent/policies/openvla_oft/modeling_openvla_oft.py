@@ -19,13 +19,13 @@ from typing import Any
 import torch
 from torch import nn
 
-from trirelvla_agent.backbones import build_qwen3
+from trirelvla_agent.policies.common.backbones import build_qwen3
+from trirelvla_agent.policies.common.baseline import BaselinePolicy
 from trirelvla_agent.policies.common.encoders import PatchEncoder
+from trirelvla_agent.policies.common.heads import Projector
 from trirelvla_agent.policies.common.llm import bidirectional_tail, causal_allowed, positions, run_llm
-from trirelvla_agent.policies.common.modeling_common import BaselinePolicy
+from trirelvla_agent.policies.common.losses import l1_action_loss
 from trirelvla_agent.policies.openvla_oft.configuration_openvla_oft import OpenVLAOFTConfig
-from trirelvla_agent.policies.trirelvla.heads import Projector
-from trirelvla_agent.policies.trirelvla.losses import l1_action_loss
 
 
 class MLPResNetHead(nn.Module):

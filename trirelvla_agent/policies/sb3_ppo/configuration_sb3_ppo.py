@@ -6,8 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from trirelvla_agent.registry import register_agent
-from trirelvla_agent.rl.sb3_policy import SB3Config
+from trirelvla_agent.policies.common.configuration import SB3Config
 
 
 @dataclass
@@ -15,6 +14,7 @@ class SB3PPOConfig(SB3Config):
     """PPO hyper-parameters (SB3 defaults unless noted)."""
 
     agent_name: ClassVar[str] = "sb3-ppo"
+    description: ClassVar[str] = "PPO (stable-baselines3) on the privileged state vector, one task (privileged)"
 
     n_steps: int = 1024
     """Rollout steps per update."""
@@ -31,6 +31,3 @@ class SB3PPOConfig(SB3Config):
             raise ValueError(
                 f"n_steps={self.n_steps}, batch_size={self.batch_size}, n_epochs={self.n_epochs}: each must be >= 1"
             )
-
-
-register_agent("sb3-ppo", SB3PPOConfig, "PPO (stable-baselines3) on the privileged state vector, one task (privileged)")

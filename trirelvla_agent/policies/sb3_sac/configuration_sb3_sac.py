@@ -6,8 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from trirelvla_agent.registry import register_agent
-from trirelvla_agent.rl.sb3_policy import SB3Config
+from trirelvla_agent.policies.common.configuration import SB3Config
 
 
 @dataclass
@@ -15,6 +14,7 @@ class SB3SACConfig(SB3Config):
     """SAC hyper-parameters (SB3 defaults unless noted)."""
 
     agent_name: ClassVar[str] = "sb3-sac"
+    description: ClassVar[str] = "SAC (stable-baselines3) on the privileged state vector, one task (privileged)"
 
     buffer_size: int = 100_000
     """Replay buffer transitions."""
@@ -30,6 +30,3 @@ class SB3SACConfig(SB3Config):
                 f"buffer_size={self.buffer_size}, batch_size={self.batch_size}, learning_starts="
                 f"{self.learning_starts}: need >= 1, >= 1, >= 0"
             )
-
-
-register_agent("sb3-sac", SB3SACConfig, "SAC (stable-baselines3) on the privileged state vector, one task (privileged)")

@@ -6,8 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from trirelvla_agent.policies.common.configuration_common import BaselineConfig
-from trirelvla_agent.registry import register_agent
+from trirelvla_agent.policies.common.configuration import BaselineConfig
 
 
 @dataclass
@@ -15,6 +14,9 @@ class SemanticVLAConfig(BaselineConfig):
     """SemanticVLA: top-k instruction-relevant SigLIP tokens + geometric queries over DINOv2 tokens -> LLM."""
 
     agent_name: ClassVar[str] = "semanticvla"
+    description: ClassVar[str] = (
+        "SemanticVLA (2025): instruction-guided top-k visual token selection + geometric query tokens -> Qwen3"
+    )
     preset_overrides: ClassVar[dict[str, dict[str, Any]]] = {"tiny": {}, "small": {"top_k": 32, "n_geo_queries": 8}}
     int_fields: ClassVar[tuple[str, ...]] = ("top_k", "n_geo_queries", "action_head_dim")
 
@@ -26,10 +28,3 @@ class SemanticVLAConfig(BaselineConfig):
     """Width of the shared action-chunk head (TriRelVLA's)."""
     lr: float = 3e-4
     """AdamW learning rate."""
-
-
-register_agent(
-    "semanticvla",
-    SemanticVLAConfig,
-    "SemanticVLA (2025): instruction-guided top-k visual token selection + geometric query tokens -> Qwen3",
-)

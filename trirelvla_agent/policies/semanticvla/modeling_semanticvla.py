@@ -22,22 +22,13 @@ from typing import Any
 import torch
 from torch import nn
 
-from trirelvla_agent.backbones import build_qwen3
-from trirelvla_agent.policies.common.encoders import PatchEncoder, masked_mean
+from trirelvla_agent.policies.common.backbones import build_qwen3
+from trirelvla_agent.policies.common.baseline import BaselinePolicy
+from trirelvla_agent.policies.common.encoders import PatchEncoder, masked_mean, select_top_k
+from trirelvla_agent.policies.common.heads import ActionChunkHead, Projector
 from trirelvla_agent.policies.common.llm import causal_allowed, positions, run_llm
-from trirelvla_agent.policies.common.modeling_common import BaselinePolicy
+from trirelvla_agent.policies.common.losses import l1_action_loss
 from trirelvla_agent.policies.semanticvla.configuration_semanticvla import SemanticVLAConfig
-from trirelvla_agent.policies.trirelvla.heads import ActionChunkHead, Projector
-from trirelvla_agent.policies.trirelvla.losses import l1_action_loss
-
-
-def select_top_k(tokens: torch.Tensor, scores: torch.Tensor, k: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """tokens (B, N, D), scores (B, N) -> the k best tokens in their original order, gated by sigmoid(score)
-    (B, k, D), and their indices (B, k)."""
-    idx = scores.topk(min(k, scores.shape[1]), dim=1).indices.sort(dim=1).values  # (B, k)
-    kept = tokens.gather(1, idx.unsqueeze(-1).expand(-1, -1, tokens.shape[-1]))
-    gate = torch.sigmoid(scores.gather(1, idx)).unsqueeze(-1)
-    return kept * gate, idx
 
 
 class SemanticVLAPolicy(BaselinePolicy):

@@ -7,103 +7,72 @@ The ablations of paper Tables 2-7 are fields (see `ABLATIONS` for their named se
 
 from __future__ import annotations
 
-import dataclasses
-import json
-from dataclasses import asdict, dataclass, field
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
-from trirelvla_agent.registry import register_agent
+from trirelvla_agent.policies.common.configuration import (
+    PolicyConfig,
+    StageSettings,
+    paper_backbones,
+    small_backbones,
+    tiny_backbones,
+)
 
-PRESETS = ("tiny", "small", "paper")
 ARCHITECTURES = ("trirelvla", "basic")
 COMPONENTS = ("object", "hand", "task")
 
-
-def _tiny_backbones() -> dict[str, dict[str, Any]]:
-    return {
-        "siglip": dict(
-            hidden_size=64,
-            intermediate_size=128,
-            num_hidden_layers=2,
-            num_attention_heads=2,
-            image_size=128,
-            patch_size=16,
-        ),
-        "dinov2": dict(
-            hidden_size=64, mlp_ratio=2, num_hidden_layers=2, num_attention_heads=2, image_size=128, patch_size=16
-        ),
-        "qwen3": dict(
-            vocab_size=30522,
-            hidden_size=64,
-            intermediate_size=128,
-            num_hidden_layers=2,
-            num_attention_heads=2,
-            num_key_value_heads=1,
-            head_dim=32,
-            max_position_embeddings=512,
-        ),
-    }
-
-
-def _small_backbones() -> dict[str, dict[str, Any]]:
-    return {
-        "siglip": dict(
-            hidden_size=192,
-            intermediate_size=768,
-            num_hidden_layers=6,
-            num_attention_heads=3,
-            image_size=128,
-            patch_size=16,
-        ),
-        "dinov2": dict(
-            hidden_size=192, mlp_ratio=4, num_hidden_layers=6, num_attention_heads=3, image_size=128, patch_size=16
-        ),
-        "qwen3": dict(
-            vocab_size=30522,
-            hidden_size=256,
-            intermediate_size=768,
-            num_hidden_layers=4,
-            num_attention_heads=4,
-            num_key_value_heads=2,
-            head_dim=64,
-            max_position_embeddings=1024,
-        ),
-    }
-
-
-def _paper_backbones() -> dict[str, dict[str, Any]]:
-    # SigLIP-so400m-patch14-384, DINOv2-L/14 (the VGGT aggregator's encoder) at 378 px so both grids are 27x27,
-    # Qwen3-4B. Sizes from the public model cards' config.json files.
-    return {
-        "siglip": dict(
-            hidden_size=1152,
-            intermediate_size=4304,
-            num_hidden_layers=27,
-            num_attention_heads=16,
-            image_size=384,
-            patch_size=14,
-        ),
-        "dinov2": dict(
-            hidden_size=1024, mlp_ratio=4, num_hidden_layers=24, num_attention_heads=16, image_size=378, patch_size=14
-        ),
-        "qwen3": dict(
-            vocab_size=151936,
-            hidden_size=2560,
-            intermediate_size=9728,
-            num_hidden_layers=36,
-            num_attention_heads=32,
-            num_key_value_heads=8,
-            head_dim=128,
-            max_position_embeddings=40960,
-            rms_norm_eps=1e-6,
-            tie_word_embeddings=True,
-        ),
-    }
+ABLATIONS: dict[str, dict[str, Any]] = {
+    "full": {},
+    "basic": {"architecture": "basic"},
+    "no_graph": {"use_graph": False},
+    "object_only": {"components": ("object",)},
+    "hand_only": {"components": ("hand",)},
+    "task_only": {"components": ("task",)},
+    "no_aux_losses": {"aux_losses": False},
+    "no_hand_proprio": {"hand_proprio": False},
+    "no_task_ground_hand": {"task_ground_hand": False},
+    "no_task_ground": {"task_ground_object": False, "task_ground_hand": False},
+    "no_bottleneck": {"use_bottleneck": False},
+}
+"""Named settings of the ablations of paper Tables 2 (basic, no_graph), 3 (*_only), 4 (no_aux_losses),
+5 (no_hand_proprio), 6 (no_task_ground*), 7 (no_bottleneck)."""
 
 
 @dataclass
-class TriRelVLAConfig:
+class TriRelVLAConfig(PolicyConfig):
     """Every setting of a TriRelVLA model. Saved as `config.json` beside each checkpoint."""
+
+    agent_name: ClassVar[str] = "trirelvla"
+    description: ClassVar[str] = (
+        "TriRelVLA (paper §3): object-hand-task triadic tokens, task-grounded relational graph, bottleneck, Qwen3"
+    )
+    presets: ClassVar[dict[str, dict[str, Any]]] = {
+        "tiny": dict(backbones=tiny_backbones()),
+        "small": dict(
+            backbones=small_backbones(),
+            d_model=128,
+            graph_heads=4,
+            n_object_queries=6,
+            bottleneck_tokens=4,
+            action_head_dim=128,
+            max_text_len=32,
+        ),
+        "paper": dict(
+            backbones=paper_backbones(),
+            d_model=1024,
+            graph_layers=4,
+            graph_heads=16,
+            n_object_queries=16,
+            bottleneck_tokens=8,
+            action_head_dim=512,
+            max_text_len=48,
+            chunk_size=8,
+            lora_rank=32,
+            lora_alpha=64,
+        ),
+    }
+    ablations: ClassVar[dict[str, dict[str, Any]]] = ABLATIONS
+    state_fields: ClassVar[tuple[str, ...]] = ("lora_applied",)
 
     preset: str = "tiny"
     """Size preset the backbones came from: tiny, small or paper."""
@@ -119,7 +88,7 @@ class TriRelVLAConfig:
     """Actions predicted by one forward pass of the action head."""
     n_action_steps: int = 8
     """Actions of a chunk that `select_action` executes before predicting a new chunk."""
-    backbones: dict[str, dict[str, Any]] = field(default_factory=_tiny_backbones)
+    backbones: dict[str, dict[str, Any]] = field(default_factory=tiny_backbones)
     """transformers config kwargs for `siglip` (SiglipVisionConfig), `dinov2` (Dinov2Config), `qwen3` (Qwen3Config)."""
     siglip_path: str | None = None
     """Local folder of a pretrained SigLIP (loaded with local_files_only); None: random init from `backbones`."""
@@ -187,8 +156,7 @@ class TriRelVLAConfig:
         self.lora_targets = tuple(self.lora_targets)
         self.stage_lr = tuple(float(x) for x in self.stage_lr)
         self.stage_batch_size = tuple(int(x) for x in self.stage_batch_size)
-        if self.preset not in PRESETS:
-            raise ValueError(f"preset={self.preset!r}: expected one of {PRESETS}")
+        super().__post_init__()
         if self.architecture not in ARCHITECTURES:
             raise ValueError(f"architecture={self.architecture!r}: expected one of {ARCHITECTURES}")
         if not self.cameras:
@@ -196,21 +164,21 @@ class TriRelVLAConfig:
         bad = [c for c in self.components if c not in COMPONENTS]
         if bad or not self.components or len(set(self.components)) != len(self.components):
             raise ValueError(f"components={self.components!r}: a non-empty subset of {COMPONENTS}")
-        for name in (
-            "image_size",
-            "chunk_size",
-            "n_action_steps",
-            "max_text_len",
-            "d_model",
-            "n_object_queries",
-            "graph_layers",
-            "graph_heads",
-            "bottleneck_tokens",
-            "action_head_dim",
-            "lora_rank",
-        ):
-            if int(getattr(self, name)) < 1:
-                raise ValueError(f"{name}={getattr(self, name)!r}: must be >= 1")
+        self._require_positive(
+            (
+                "image_size",
+                "chunk_size",
+                "n_action_steps",
+                "max_text_len",
+                "d_model",
+                "n_object_queries",
+                "graph_layers",
+                "graph_heads",
+                "bottleneck_tokens",
+                "action_head_dim",
+                "lora_rank",
+            )
+        )
         if self.n_action_steps > self.chunk_size:
             raise ValueError(f"n_action_steps={self.n_action_steps} exceeds chunk_size={self.chunk_size}")
         if self.d_model % self.graph_heads:
@@ -242,76 +210,7 @@ class TriRelVLAConfig:
         sizes = {"object": self.n_object_queries, "hand": 1, "task": 4}
         return sum(sizes[c] for c in self.components)
 
-    # ---- presets and serialisation ----
-    @classmethod
-    def from_preset(cls, preset: str = "tiny", **overrides: Any) -> TriRelVLAConfig:
-        """The `tiny`, `small` or `paper` configuration, with field overrides."""
-        if preset == "tiny":
-            base: dict[str, Any] = dict(backbones=_tiny_backbones())
-        elif preset == "small":
-            base = dict(
-                backbones=_small_backbones(),
-                d_model=128,
-                graph_heads=4,
-                n_object_queries=6,
-                bottleneck_tokens=4,
-                action_head_dim=128,
-                max_text_len=32,
-            )
-        elif preset == "paper":
-            base = dict(
-                backbones=_paper_backbones(),
-                d_model=1024,
-                graph_layers=4,
-                graph_heads=16,
-                n_object_queries=16,
-                bottleneck_tokens=8,
-                action_head_dim=512,
-                max_text_len=48,
-                chunk_size=8,
-                lora_rank=32,
-                lora_alpha=64,
-            )
-        else:
-            raise ValueError(f"preset={preset!r}: expected one of {PRESETS}")
-        base.update(overrides)
-        return cls(preset=preset, **base)
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    def to_json(self) -> str:
-        return json.dumps({"type": "trirelvla", **self.to_dict()}, indent=2, sort_keys=True)
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> TriRelVLAConfig:
-        data = {k: v for k, v in data.items() if k != "type"}
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown TriRelVLAConfig fields {unknown}")
-        return cls(**data)
-
-
-ABLATIONS: dict[str, dict[str, Any]] = {
-    "full": {},
-    "basic": {"architecture": "basic"},
-    "no_graph": {"use_graph": False},
-    "object_only": {"components": ("object",)},
-    "hand_only": {"components": ("hand",)},
-    "task_only": {"components": ("task",)},
-    "no_aux_losses": {"aux_losses": False},
-    "no_hand_proprio": {"hand_proprio": False},
-    "no_task_ground_hand": {"task_ground_hand": False},
-    "no_task_ground": {"task_ground_object": False, "task_ground_hand": False},
-    "no_bottleneck": {"use_bottleneck": False},
-}
-"""Named settings of the ablations of paper Tables 2 (basic, no_graph), 3 (*_only), 4 (no_aux_losses),
-5 (no_hand_proprio), 6 (no_task_ground*), 7 (no_bottleneck)."""
-TriRelVLAConfig.ablations = ABLATIONS  # what `csot-train --ablation NAME` looks up
-
-register_agent(
-    "trirelvla",
-    TriRelVLAConfig,
-    "TriRelVLA (paper §3): object-hand-task triadic tokens, task-grounded relational graph, bottleneck, Qwen3",
-)
+    def stage_settings(self, stage: int | None) -> StageSettings:
+        """Stage `stage` (1, 2 or 3): its `stage_lr`, `stage_batch_size`, and `weight_decay`."""
+        i = (stage or 1) - 1
+        return StageSettings(self.stage_lr[i], self.stage_batch_size[i], self.weight_decay)

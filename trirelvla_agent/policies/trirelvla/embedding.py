@@ -15,7 +15,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from trirelvla_agent.backbones import build_dinov2, build_siglip
+from trirelvla_agent.policies.common.backbones import build_dinov2, build_siglip
 from trirelvla_agent.policies.trirelvla.configuration_trirelvla import TriRelVLAConfig
 
 _SIGLIP_MEAN, _SIGLIP_STD = (0.5, 0.5, 0.5), (0.5, 0.5, 0.5)

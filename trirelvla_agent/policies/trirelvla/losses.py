@@ -1,6 +1,7 @@
 """Losses (paper §3.4): L_total = L_act + lambda_o L_obj + lambda_h L_hand.
 
-L_act is the L1 between predicted and ground-truth (normalised) actions over the chunk, padded steps excluded.
+L_act is the L1 between predicted and ground-truth (normalised) actions over the chunk, padded steps excluded
+(`trirelvla_agent.policies.common.losses.l1_action_loss`).
 L_obj = BCE(A_o, M_o) and L_hand = BCE(A_h, M_h) compare attention maps with region masks resized to the patch
 grid: M_o is labels 3 (target) and 4 (reference), M_h is label 2 (hand). An attention map is a distribution over
 the V * g * g visual tokens; it is compared as min(1, A * |M|), which equals M exactly when the attention is uniform
@@ -39,12 +40,3 @@ def attention_bce(attn: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     pred = (a * count).clamp(1e-6, 1 - 1e-6)
     bce = F.binary_cross_entropy(pred, target, reduction="none").mean(dim=-1)  # (B,)
     return bce[valid].mean()
-
-
-def l1_action_loss(pred: torch.Tensor, target: torch.Tensor, is_pad: torch.Tensor | None) -> torch.Tensor:
-    """pred, target: (B, T, A); is_pad: (B, T) True where the step is padding."""
-    err = (pred - target).abs()
-    if is_pad is None:
-        return err.mean()
-    keep = (~is_pad.bool()).unsqueeze(-1).to(err.dtype)
-    return (err * keep).sum() / (keep.sum() * err.shape[-1]).clamp_min(1.0)

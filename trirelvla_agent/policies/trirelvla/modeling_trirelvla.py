@@ -1,49 +1,35 @@
 """TriRelVLA policy (paper §3): embedding -> triadic tokens -> relational graph -> bottleneck -> projector ->
 Qwen3 over [X_l || X_r] -> action chunk; losses of §3.4; the per-stage freezing of §4.2.
 
-The policy API (LeRobot style): `reset()`, `select_action(obs)` with an action queue over the chunk,
-`predict_action_chunk(batch)`, `forward(batch) -> (loss, logs)`, `save_pretrained(dir)`, `from_pretrained(dir)`.
-Observations are taken as the environment gives them, without masks.
+The policy API is `PreTrainedPolicy`'s (through `ActionChunkPolicy`): `reset()`, `select_action(obs)` with an
+action queue over the chunk, `predict_action_chunk(batch)`, `forward(batch) -> (loss, logs)`, `set_stage(1|2|3)`,
+`save_pretrained(dir)`, `from_pretrained(dir)`. Observations are taken as the environment gives them, without masks.
 """
 
 from __future__ import annotations
 
-import json
 import logging
-from collections import deque
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
-import numpy as np
 import torch
-from safetensors import SafetensorError
-from safetensors.torch import load_file, save_file
 from torch import nn
 
-from trirelvla_agent.backbones import build_qwen3, build_tokenizer
+from trirelvla_agent.policies.common.backbones import build_qwen3
+from trirelvla_agent.policies.common.chunking import ActionChunkPolicy
+from trirelvla_agent.policies.common.heads import ActionChunkHead, Projector
+from trirelvla_agent.policies.common.losses import l1_action_loss
 from trirelvla_agent.policies.trirelvla.bottleneck import RelationalBottleneck
 from trirelvla_agent.policies.trirelvla.configuration_trirelvla import TriRelVLAConfig
 from trirelvla_agent.policies.trirelvla.embedding import MultimodalEmbedding
 from trirelvla_agent.policies.trirelvla.graph import RelationalGraph
-from trirelvla_agent.policies.trirelvla.heads import ActionChunkHead, Projector
-from trirelvla_agent.policies.trirelvla.losses import (
-    HAND_LABELS,
-    OBJECT_LABELS,
-    attention_bce,
-    l1_action_loss,
-    masks_to_grid,
-)
-from trirelvla_agent.policies.trirelvla.processor_trirelvla import Normalizer, TriRelVLAProcessor
+from trirelvla_agent.policies.trirelvla.losses import HAND_LABELS, OBJECT_LABELS, attention_bce, masks_to_grid
+from trirelvla_agent.policies.trirelvla.processor_trirelvla import TriRelVLAProcessor
 from trirelvla_agent.policies.trirelvla.triadic import TriadicRepresentation
 
 logger = logging.getLogger(__name__)
 
-WEIGHTS_FILE, CONFIG_FILE, STATS_FILE, ADAPTER_DIR = (
-    "model.safetensors",
-    "config.json",
-    "normalization.json",
-    "lora_adapter",
-)
+ADAPTER_DIR = "lora_adapter"
 
 STAGE_TRAINABLE: dict[int, tuple[str, ...]] = {
     1: ("projector", "action_head"),
@@ -53,15 +39,16 @@ STAGE_TRAINABLE: dict[int, tuple[str, ...]] = {
 """Module groups updated in each training stage (paper §4.2); every other group is frozen."""
 
 
-class TriRelVLAPolicy(nn.Module):
+class TriRelVLAPolicy(ActionChunkPolicy):
     """The full model of paper §3, with the ablation switches of `TriRelVLAConfig`."""
 
-    config_class = TriRelVLAConfig
-    name = "trirelvla"
+    config_class: ClassVar[type[TriRelVLAConfig]] = TriRelVLAConfig
+    processor_class: ClassVar[type[TriRelVLAProcessor]] = TriRelVLAProcessor
+    obs_mode: ClassVar[str] = "rgbd"
+    stages: ClassVar[tuple[int, ...]] = tuple(STAGE_TRAINABLE)
 
     def __init__(self, config: TriRelVLAConfig, tokenizer: Any = None) -> None:
-        super().__init__()
-        self.config = config
+        super().__init__(config, tokenizer)
         self.embedding = MultimodalEmbedding(config)
         self.llm = build_qwen3(config.backbones["qwen3"], config.qwen3_path)
         d_llm = self.llm.config.hidden_size
@@ -76,10 +63,6 @@ class TriRelVLAPolicy(nn.Module):
                 self.bottleneck = RelationalBottleneck(config.d_model, config.bottleneck_tokens)
         self.projector = Projector(config.d_model, d_llm)
         self.action_head = ActionChunkHead(d_llm, config.action_head_dim, config.chunk_size, config.action_dim)
-        self.normalizer = Normalizer(config.action_dim, config.proprio_dim)
-        self._tokenizer = tokenizer
-        self._processor: TriRelVLAProcessor | None = None
-        self._queue: deque[np.ndarray] = deque()
         self.stage: int | None = None
         if config.lora_applied:
             self._inject_lora()
@@ -135,25 +118,11 @@ class TriRelVLAPolicy(nn.Module):
         return list(STAGE_TRAINABLE[stage])
 
     # ---- preprocessing ----
-    @property
-    def processor(self) -> TriRelVLAProcessor:
-        if self._processor is None:
-            tok = self._tokenizer or build_tokenizer(self.config.tokenizer_path, self.config.qwen3_path)
-            self._processor = TriRelVLAProcessor(self.config, tok)
-        return self._processor
-
-    def set_normalization(self, stats: dict) -> None:
-        """Action/proprio statistics of the training data (the reader's `stats`)."""
-        self.normalizer.set_stats(stats)
-
     def dataset_keys(self, available: tuple[str, ...] | list[str]) -> list[str]:
         """Observation keys to read from a dataset: the inputs, plus the masks when the data has them."""
-        keys = [k for k in self.processor.required_keys() if k != "instruction"]
+        keys = super().dataset_keys(available)
         masks = [f"{c}_mask" for c in self.config.cameras]
         return keys + [m for m in masks if m in available]
-
-    def prepare(self, batch: dict[str, Any], batched: bool = True) -> dict[str, torch.Tensor]:
-        return batch if "images" in batch else self.processor(batch, self.normalizer, batched=batched)
 
     # ---- forward ----
     def encode(self, b: dict[str, torch.Tensor]) -> dict[str, Any]:
@@ -218,72 +187,19 @@ class TriRelVLAPolicy(nn.Module):
         V, g = len(self.config.cameras), self.config.grid_size
         return {k: m.reshape(m.shape[0], m.shape[1], V, g, g) for k, m in maps.items()}
 
-    @torch.no_grad()
-    def predict_action_chunk(self, batch: dict[str, Any], batched: bool = True) -> torch.Tensor:
-        """Unnormalised actions (B, chunk_size, action_dim) in [-1, 1], one forward pass."""
-        pred, _ = self._actions(self.prepare(batch, batched))
-        return self.normalizer.unnormalize_actions(pred.clamp(-1.0, 1.0))
+    def sample_actions(self, b: dict[str, torch.Tensor]) -> torch.Tensor:
+        """Normalised actions (B, chunk_size, action_dim), one forward pass."""
+        return self._actions(b)[0]
 
-    def reset(self) -> None:
-        """Start of an episode: drop queued actions."""
-        self._queue.clear()
-
-    @torch.no_grad()
-    def select_action(self, obs: dict[str, Any]) -> np.ndarray:
-        """One env observation (no batch dim, no masks needed) -> one action (7,) float32."""
-        if not self._queue:
-            chunk = self.predict_action_chunk(obs, batched=False)[0, : self.config.n_action_steps]
-            self._queue.extend(chunk.float().cpu().numpy())
-        return self._queue.popleft().astype(np.float32)
-
-    # ---- checkpoints (safetensors + JSON only) ----
-    def save_pretrained(self, directory: str | Path) -> Path:
-        d = Path(directory)
-        d.mkdir(parents=True, exist_ok=True)
-        state = {k: v.detach().contiguous().cpu() for k, v in self.state_dict().items()}
-        save_file(state, str(d / WEIGHTS_FILE), metadata={"format": "pt", "agent": self.name})
-        (d / CONFIG_FILE).write_text(self.config.to_json())
-        (d / STATS_FILE).write_text(json.dumps(self.normalizer.stats_dict(), indent=2))
+    # ---- checkpoints ----
+    def save_extras(self, directory: Path) -> None:
+        """normalization.json, and the LoRA adapter (safetensors) once stage 3 added it."""
+        super().save_extras(directory)
         if self.config.lora_applied:
-            self.llm.save_pretrained(str(d / ADAPTER_DIR), safe_serialization=True)
-        return d
+            self.llm.save_pretrained(str(directory / ADAPTER_DIR), safe_serialization=True)
 
-    @classmethod
-    def from_pretrained(
-        cls, directory: str | Path, config: TriRelVLAConfig | None = None, tokenizer: Any = None
-    ) -> TriRelVLAPolicy:
-        """Load a checkpoint; `config`, if given, must equal the saved one (a ValueError lists the differences)."""
-        d = Path(directory)
-        try:
-            saved = json.loads((d / CONFIG_FILE).read_text())
-        except FileNotFoundError as exc:
-            raise ValueError(f"{d} is not a TriRelVLA checkpoint: no {CONFIG_FILE}") from exc
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{d / CONFIG_FILE} is corrupt: {exc}") from exc
-        if saved.get("type") != cls.name:
-            raise ValueError(f"{d} holds a {saved.get('type')!r} checkpoint, not {cls.name!r}")
-        saved_cfg = cls.config_class.from_dict(saved)
-        if config is not None:
-            a, b = config.to_dict(), saved_cfg.to_dict()
-            diff = sorted(k for k in a if k != "lora_applied" and a[k] != b.get(k))
-            if diff:
-                raise ValueError(f"checkpoint {d} has another configuration: fields {diff} differ")
-        try:
-            state = load_file(str(d / WEIGHTS_FILE))
-        except FileNotFoundError as exc:
-            raise ValueError(f"{d} has no {WEIGHTS_FILE}") from exc
-        except (SafetensorError, OSError, ValueError) as exc:
-            raise ValueError(f"{d / WEIGHTS_FILE} is corrupt or not safetensors: {exc}") from exc
-        policy = cls(saved_cfg, tokenizer=tokenizer)
-        own = policy.state_dict()
-        missing = sorted(set(own) - set(state))
-        unexpected = sorted(set(state) - set(own))
-        shapes = sorted(k for k in set(own) & set(state) if own[k].shape != state[k].shape)
-        if missing or unexpected or shapes:
-            raise ValueError(
-                f"checkpoint {d} does not match its configuration: missing {missing[:5]}, "
-                f"unexpected {unexpected[:5]}, shape mismatch {shapes[:5]}"
-            )
-        policy.load_state_dict(state, strict=True)
-        logger.info("loaded TriRelVLA from %s", d)
-        return policy
+    def load_weights(self, directory: str | Path) -> None:
+        """Load a checkpoint's weights into this policy; one trained with LoRA (stage 3) gets the adapters first."""
+        if self.read_config(directory).lora_applied:
+            self._inject_lora()
+        super().load_weights(directory)

@@ -1,10 +1,11 @@
-"""Pre- and post-processing of TriRelVLA (paper §3.1 inputs, §4 normalisation).
+"""Pre-processing of TriRelVLA (paper §3.1 inputs, §4 normalisation).
 
 `TriRelVLAProcessor` turns observations as the environment gives them (a flat dict of numpy arrays, or a batch of
 them from the dataset) into model tensors: views stacked as (B, V, 3, H, W) in [0, 1], depth, camera parameters,
 tokenized instruction, normalised proprioception. It names any missing key or wrong image size. Masks are optional
-(training supervision only). `Normalizer` holds the action q01/q99 and proprio mean/std as buffers, so they are
-saved in the checkpoint's safetensors; actions map to [-1, 1] except the gripper, left as is.
+(training supervision only). The normalisation (`Normalizer`: action q01/q99 and proprio mean/std as buffers, so
+they are saved in the checkpoint's safetensors) and the tokenization are those of
+`trirelvla_agent.policies.common.processor`.
 """
 
 from __future__ import annotations
@@ -14,66 +15,14 @@ from typing import Any
 
 import numpy as np
 import torch
-from torch import nn
 
-from trirelvla_agent.policies.trirelvla.configuration_trirelvla import TriRelVLAConfig
+from trirelvla_agent.policies.common.processor import Normalizer, ObservationProcessor
 
-GRIPPER_INDEX = 6
 VIEW_SUFFIXES = ("rgb", "depth", "intrinsics", "extrinsics")
 
 
-class Normalizer(nn.Module):
-    """Action q01/q99 -> [-1, 1] (gripper unchanged) and proprio z-scoring, with stats as buffers."""
-
-    def __init__(self, action_dim: int, proprio_dim: int) -> None:
-        super().__init__()
-        self.register_buffer("action_q01", -torch.ones(action_dim))
-        self.register_buffer("action_q99", torch.ones(action_dim))
-        self.register_buffer("proprio_mean", torch.zeros(proprio_dim))
-        self.register_buffer("proprio_std", torch.ones(proprio_dim))
-
-    def set_stats(self, stats: Mapping[str, Mapping[str, Any]]) -> None:
-        """`stats` as the dataset reader gives them: {"actions": {"q01", "q99", ...}, "proprio": {"mean", "std"}}."""
-        with torch.no_grad():
-            self.action_q01.copy_(torch.as_tensor(np.asarray(stats["actions"]["q01"]), dtype=torch.float32))
-            self.action_q99.copy_(torch.as_tensor(np.asarray(stats["actions"]["q99"]), dtype=torch.float32))
-            self.proprio_mean.copy_(torch.as_tensor(np.asarray(stats["proprio"]["mean"]), dtype=torch.float32))
-            self.proprio_std.copy_(torch.as_tensor(np.asarray(stats["proprio"]["std"]), dtype=torch.float32))
-
-    def stats_dict(self) -> dict[str, dict[str, list[float]]]:
-        return {
-            "actions": {"q01": self.action_q01.tolist(), "q99": self.action_q99.tolist()},
-            "proprio": {"mean": self.proprio_mean.tolist(), "std": self.proprio_std.tolist()},
-        }
-
-    def _span(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        lo, hi = self.action_q01, self.action_q99
-        ok = (hi - lo) > 1e-6  # a constant dimension maps to 0 and back to its value
-        return lo, torch.where(ok, hi - lo, torch.ones_like(lo)), ok
-
-    def normalize_actions(self, a: torch.Tensor) -> torch.Tensor:
-        lo, span, ok = self._span()
-        out = torch.where(ok, (2.0 * (a - lo) / span - 1.0).clamp(-1.0, 1.0), torch.zeros_like(a))
-        out[..., GRIPPER_INDEX] = a[..., GRIPPER_INDEX]
-        return out
-
-    def unnormalize_actions(self, a: torch.Tensor) -> torch.Tensor:
-        lo, span, ok = self._span()
-        out = torch.where(ok, (a + 1.0) / 2.0 * span + lo, lo.expand_as(a))
-        out[..., GRIPPER_INDEX] = a[..., GRIPPER_INDEX]
-        return out.clamp(-1.0, 1.0)
-
-    def normalize_proprio(self, p: torch.Tensor) -> torch.Tensor:
-        return (p - self.proprio_mean) / self.proprio_std.clamp_min(1e-6)
-
-
-class TriRelVLAProcessor:
-    """Observation dict (batched or not) -> model batch; tokenization is cached per instruction."""
-
-    def __init__(self, config: TriRelVLAConfig, tokenizer: Any) -> None:
-        self.config = config
-        self.tokenizer = tokenizer
-        self._token_cache: dict[str, tuple[list[int], list[int]]] = {}
+class TriRelVLAProcessor(ObservationProcessor):
+    """Observation dict (batched or not) -> model batch with depth and camera parameters (obs_mode "rgbd")."""
 
     def required_keys(self) -> list[str]:
         keys = [f"{cam}_{s}" for cam in self.config.cameras for s in VIEW_SUFFIXES]
@@ -101,20 +50,6 @@ class TriRelVLAProcessor:
                 bad.append(f"{mk} {tuple(np.shape(obs[mk]))[lead:]} (expected {(s, s)})")
         if bad:
             raise ValueError(f"wrong image size: {', '.join(bad)}; this model takes {s}x{s} images")
-
-    def tokenize(self, instructions: list[str], device: torch.device) -> tuple[torch.Tensor, torch.Tensor]:
-        """Left-padded ids and attention mask (B, L) of at most `max_text_len` tokens."""
-        L = self.config.max_text_len
-        ids, masks = [], []
-        for text in instructions:
-            if text not in self._token_cache:
-                tok = self.tokenizer(text, truncation=True, max_length=L, add_special_tokens=True)["input_ids"]
-                pad = [self.tokenizer.pad_token_id] * (L - len(tok))
-                self._token_cache[text] = (pad + list(tok), [0] * len(pad) + [1] * len(tok))
-            i, m = self._token_cache[text]
-            ids.append(i)
-            masks.append(m)
-        return torch.tensor(ids, device=device), torch.tensor(masks, device=device)
 
     def __call__(self, obs: Mapping[str, Any], normalizer: Normalizer, batched: bool = True) -> dict[str, torch.Tensor]:
         self.validate(obs, batched)

@@ -1,8 +1,8 @@
-"""Projector and action head (paper §3.3, "Conditional Action Generation").
+"""Projector and action-chunk head (TriRelVLA paper §3.3, "Conditional Action Generation"; reused by baselines).
 
-X_r = MLP(R) projects the relational tokens into the LLM's embedding space; the LLM runs over [X_l || X_r]
-(through `inputs_embeds`), and the action head H predicts a whole chunk of actions in one forward pass: learnable
-chunk queries cross-attend the LLM's output states.
+`Projector`: an MLP into the LLM's embedding space (TriRelVLA: X_r = MLP(R) of the relational tokens; the LLM runs
+over [X_l || X_r] through `inputs_embeds`). `ActionChunkHead` (H) predicts a whole chunk of actions in one forward
+pass: learnable chunk queries cross-attend the LLM's output states.
 """
 
 from __future__ import annotations

@@ -1,4 +1,7 @@
-"""A simulator-free stand-in for `csot_bench.experts.collect.DemoCollector`, for tests and dry runs.
+"""Stand-ins for `csot_bench.experts.collect.DemoCollector` in the dataset tests and dry runs.
+
+A collector is loaded by `module:Class` (`csot-generate --collector tests.data.fakes:FakeCollector`), in worker
+processes too: run from the repository root, or with it on PYTHONPATH.
 
 `FakeCollector` has the collector interface and produces small, seed-determined episodes with the dtypes,
 shapes and mask labels of the real observation contract. Its "simulator" is `FakeEnv`, whose state evolves

@@ -118,7 +118,9 @@ class EpisodeSpec:
             _check_fields(ObjectSpec, obj)
             if obj["role"] not in ROLES:
                 raise ValueError(f"object role {obj['role']!r} is not one of {ROLES}")
-            objects.append(ObjectSpec(**{**obj, "size": tuple(obj["size"]), "rgb": tuple(obj["rgb"]), "xy": tuple(obj["xy"])}))
+            objects.append(
+                ObjectSpec(**{**obj, "size": tuple(obj["size"]), "rgb": tuple(obj["rgb"]), "xy": tuple(obj["xy"])})
+            )
         return cls(**{**data, "objects": tuple(objects), "scene": SceneSpec(**scene)})
 
 

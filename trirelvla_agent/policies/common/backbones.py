@@ -1,8 +1,8 @@
 """Backbones from `transformers` (paper §3.1, §5): SigLIP vision, DINOv2, Qwen3, and the tokenizer.
 
 Each is either a random model from a config (the tiny/small presets; the paper preset on the meta device for
-cost figures) or `from_pretrained(local_path, local_files_only=True, use_safetensors=True)` (never pickle). No function here reaches a model hub:
-a missing local folder is an error, never a download.
+cost figures) or `from_pretrained(local_path, local_files_only=True, use_safetensors=True)` (never pickle). No
+function here reaches a model hub: a missing local folder is an error, never a download.
 """
 
 from __future__ import annotations
