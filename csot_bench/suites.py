@@ -44,7 +44,7 @@ class Suite:
     list_seed: tuple[int, ...]
     """Leading entropy of the seeds its episode lists are drawn with."""
     episodes_per_task: int
-    """Episodes of each task in each of its lists."""
+    """Fewest episodes of each task in each of its lists (`list_episodes_per_task` may draw more)."""
     collector: str
     """`module:Class` of its demo collector (the `DemoCollector` interface)."""
     action_dim: int
@@ -53,8 +53,16 @@ class Suite:
     """Its name in tables and plots."""
     external: bool = False
     """Built on another simulator package (its actions are native, not the 7-D CSOT action)."""
+    min_list_episodes: int = 0
+    """Fewest episodes of each of its lists: a list with few tasks draws more of each (`list_episodes_per_task`)."""
     kwargs: dict[str, Any] = field(default_factory=dict)
     """Keyword arguments registered with the id (the defaults of `gymnasium.make`)."""
+
+    def list_episodes_per_task(self, split: str, level: int) -> int:
+        """Episodes of each task in the list of (`split`, `level`): `max(episodes_per_task, ceil(min_list_episodes
+        / number of tasks the list has))`, so every list holds at least `min_list_episodes` episodes."""
+        n_tasks = len(self.tasks(split, level if split == "test" else 1))
+        return max(self.episodes_per_task, -(-self.min_list_episodes // max(n_tasks, 1)))
 
     def make(self, split: str, **kwargs) -> gym.Env:
         """`gymnasium.make` of its env on `split` (one env serves every level of a split's lists)."""

@@ -10,6 +10,11 @@ It lists the policy folders (their configurations only, no torch) and gives each
 whose `reset()` clears the policy's queues and `act(obs)` calls `select_action(obs)` and returns a (7,) float32
 array clipped to [-1, 1]. `obs_mode` and `privileged` are the policy class's. `checkpoint` may be a checkpoint
 folder (with `config.json`) or a `csot-train` output folder, whose last stage's `final/` is used.
+
+One error path for every agent: a checkpoint that is missing a file, truncated or corrupt (unreadable
+safetensors, a `config.json` that does not parse, weights that do not fit the configuration) raises
+`CheckpointError`, the registry's `AgentError`, whose message names the file or folder; csot-eval prints it as
+one line and exits 2.
 """
 
 from __future__ import annotations
@@ -21,8 +26,12 @@ from typing import Any
 import numpy as np
 
 from csot_bench.agents.base import Agent
-from csot_bench.agents.registry import AgentEntry, MissingCheckpointError
+from csot_bench.agents.registry import AgentEntry, AgentError, MissingCheckpointError
 from trirelvla_agent.policies.factory import available_agents, get_policy_class
+
+
+class CheckpointError(AgentError):
+    """An agent's checkpoint cannot be loaded (missing file, truncated, corrupt, not matching its config)."""
 
 
 def resolve_checkpoint(checkpoint: str | Path) -> Path:
@@ -69,7 +78,12 @@ def load_agent(
             f"agent {name!r} needs weights: pass --checkpoint DIR (train one with csot-train --agent {name})"
         )
     path = resolve_checkpoint(checkpoint)
-    policy = get_policy_class(name).from_pretrained(path).eval()
+    try:
+        policy = get_policy_class(name).from_pretrained(path).eval()
+    except AgentError:
+        raise
+    except (ValueError, OSError, RuntimeError, KeyError, TypeError) as exc:  # read_weights' ValueError names the file
+        raise CheckpointError(f"agent {name!r}: cannot load checkpoint {path}: {exc}") from exc
     policy.to(device)
     return LearnedAgent(name, policy, str(path), seed)
 

@@ -1,6 +1,7 @@
 """Agents scored by the evaluation harness: the `Agent` contract, built-ins and the plugin registry.
 
-Built-ins: `random` (uniform actions) and `scripted` (the privileged task experts, an upper bound). Learned
+Built-ins: `random` (uniform actions), `scripted` (the privileged task experts, an upper bound) and its blind
+variants `scripted-relation-blind` and `scripted-instruction-blind` (chance baselines, see `blind`). Learned
 agents (TriRelVLA and baselines, in `trirelvla_agent`) arrive through a plugin package's one entry point of the
 group `csot_bench.agents` (see `registry`). This package never imports torch; listing the agents imports each
 plugin's light list of its agents, and a plugin's model code only when one of its agents is made.

@@ -48,6 +48,14 @@ BUILTINS: dict[str, AgentEntry] = {
     "scripted": AgentEntry(
         "csot_bench.agents.scripted:make_scripted_agent", "task experts on simulator state (privileged upper bound)"
     ),
+    "scripted-relation-blind": AgentEntry(
+        "csot_bench.agents.blind:make_relation_blind_agent",
+        "task experts on simulator state with a uniformly guessed relation (privileged chance baseline)",
+    ),
+    "scripted-instruction-blind": AgentEntry(
+        "csot_bench.agents.blind:make_instruction_blind_agent",
+        "task experts on simulator state playing a guessed task and relation the scene allows (privileged chance baseline)",
+    ),
 }
 
 

@@ -2,7 +2,9 @@
 
 - `csot-data info PATH [PATH ...] [--verify]`: demos and frames per task, split and factor value (factors
   are counted generically from the episode specs: every top-level scalar field, and the scalar fields of
-  nested dicts such as `scene` and of lists of dicts such as `objects`).
+  nested dicts such as `scene` and of lists of dicts such as `objects`). `--verify` also reads every dataset
+  of every demo, images included, and prints per demo the frames and datasets read and the stored checksums
+  matched (`integrity.verify_file`); a mismatch names the demo and the dataset key, and the exit status is 1.
 - `csot-data show PATH --demo N [--out FILE.png|FILE.mp4] [--frames K]`: the views of one demo with their
   label masks overlaid in fixed colours, and a legend.
 """
@@ -22,6 +24,7 @@ import numpy as np
 
 from csot_bench.cliargs import ArgumentParser, UsageError, run_command
 from csot_bench.data import schema
+from csot_bench.data.integrity import verify_file
 from csot_bench.data.reader import DemoFileError, DemoReader
 
 _SKIPPED_FIELDS = {"seed"}
@@ -53,11 +56,29 @@ def _format_counts(values: list) -> str:
     return ", ".join(f"{k} x{n}" for k, n in counts.most_common())
 
 
+def verify_report(paths: Sequence[str]) -> tuple[str, bool]:
+    """(the text of `csot-data info --verify`'s verification section, whether every demo verified)."""
+    lines, bad, total = [], [], 0
+    for path in paths:
+        results = verify_file(path)
+        lines.append(f"verify {path}:")
+        for r in results:
+            lines.append(("  " if r.ok else "  FAILED ") + r.summary())
+            if not r.ok:
+                bad.append(f"{r.demo} ({', '.join(k for k, _ in r.errors)})")
+        total += len(results)
+    if bad:
+        lines.append(
+            f"verification FAILED: {len(bad)}/{total} demos unreadable or with checksum mismatches: {', '.join(bad)}"
+        )
+    else:
+        lines.append(f"verified {total} demos: every dataset read in full (images included), stored checksums matched")
+    return "\n".join(lines), not bad
+
+
 def info(paths: Sequence[str], verify: bool = False) -> str:
-    """The text report of `csot-data info`."""
+    """The text report of `csot-data info` (with `verify`, followed by `verify_report`'s section)."""
     reader = DemoReader(paths)
-    if verify:
-        reader.verify()
     lines = []
     splits: collections.Counter = collections.Counter()
     for path in reader.paths:
@@ -95,6 +116,8 @@ def info(paths: Sequence[str], verify: bool = False) -> str:
                 f"stats {key}: q01 {np.round(st['q01'].astype(float), 3).tolist()}  q99 {np.round(st['q99'].astype(float), 3).tolist()}"
             )
     reader.close()
+    if verify:
+        lines.append(verify_report(reader.paths)[0])
     return "\n".join(lines)
 
 
@@ -136,7 +159,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Demos and frames per task, split and factor value of one or more dataset files.",
     )
     pi.add_argument("paths", nargs="+", metavar="PATH", help="dataset file (HDF5, as written by csot-generate)")
-    pi.add_argument("--verify", action="store_true", help="read every frame (checksums included)")
+    pi.add_argument(
+        "--verify",
+        action="store_true",
+        help="read every frame (checksums included); print what was verified per demo, exit 1 on a mismatch",
+    )
     ps = sub.add_parser(
         "show",
         help="PNG strip or MP4 of one demo with masks overlaid",
@@ -153,8 +180,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `csot-data`; returns the exit status (2: a user error, printed as one line)."""
     parser = build_parser()
 
-    def run_info(ns: argparse.Namespace) -> None:
-        print(info(ns.paths, ns.verify))
+    def run_info(ns: argparse.Namespace) -> int:
+        print(info(ns.paths))
+        if not ns.verify:
+            return 0
+        text, ok = verify_report(ns.paths)
+        print(text)
+        return 0 if ok else 1
 
     def run_show(ns: argparse.Namespace) -> None:
         if ns.frames < 1:

@@ -1,6 +1,12 @@
-"""Naming the demos that a truncated dataset file has lost.
+"""Naming the demos that a truncated dataset file has lost, and verifying every stored frame of a file.
 
-HDF5 refuses to open a truncated file at all ("truncated file: eof = A, ... stored_eof = B"), and its
+Verification (`verify_demo`, `verify_file`): every dataset of a demo (the `obs/` streams, images included, and the
+per-step arrays) is read in full; HDF5 checks each chunk's stored fletcher32 checksum (every dataset the writer
+creates has one, `schema.dataset_options`) and gzip stream as it reads it, so a flipped byte is a read error there.
+A dataset written without a checksum is read but only reported as unchecked. The result names, per demo, the frames,
+the datasets read, the checksums matched and, for a failure, the dataset key and the first unreadable row.
+
+Truncation: HDF5 refuses to open a truncated file at all ("truncated file: eof = A, ... stored_eof = B"), and its
 metadata (the index of the demo groups) is written last, at the end of the file, so any truncation loses it.
 To still say which demos were hit, the assembler stores a plain-JSON table of each demo's byte range in the
 file's HDF5 user block (a reserved region at the start that HDF5 itself ignores); the reader consults it
@@ -9,11 +15,13 @@ when the file cannot be opened.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import re
 
 import h5py
+import numpy as np
 
 from csot_bench.data import schema
 
@@ -101,3 +109,75 @@ def explain_open_error(path: str, exc: BaseException) -> tuple[str | None, str]:
     else:
         text += "; all demo data is present but the HDF5 metadata at the end of the file is lost"
     return (lost[0] if lost else None), text + "; regenerate the file (csot-generate) or restore a copy"
+
+
+@dataclasses.dataclass
+class DemoVerification:
+    """What reading one demo in full found."""
+
+    path: str
+    demo: str
+    frames: int
+    """Time steps of the demo (rows of its `actions`)."""
+    datasets: list[str] = dataclasses.field(default_factory=list)
+    """Keys (relative to the demo group, e.g. `obs/agentview_rgb`) of every dataset read."""
+    checksummed: list[str] = dataclasses.field(default_factory=list)
+    """Those with stored fletcher32 checksums, all of whose chunks matched."""
+    unchecked: list[str] = dataclasses.field(default_factory=list)
+    """Those stored without a checksum (read, but a wrong value would go unnoticed)."""
+    errors: list[tuple[str, str]] = dataclasses.field(default_factory=list)
+    """(dataset key, reason) of every dataset that could not be read or whose checksum did not match."""
+
+    @property
+    def ok(self) -> bool:
+        return not self.errors
+
+    def summary(self) -> str:
+        """One line: frames read and checksums matched, or the failing keys."""
+        images = sum(k.endswith(("_rgb", "_mask", "_depth")) for k in self.datasets)
+        if self.ok:
+            text = (
+                f"{self.demo}: {self.frames} frames of {len(self.datasets)} datasets read ({images} image streams), "
+                f"{len(self.checksummed)}/{len(self.datasets)} checksums matched"
+            )
+            return text + (f"; no stored checksum: {', '.join(self.unchecked)}" if self.unchecked else "")
+        return "; ".join(f"{self.demo}, {key}: {why}" for key, why in self.errors)
+
+
+def _first_bad_row(ds: h5py.Dataset) -> int | None:
+    for t in range(ds.shape[0] if ds.shape else 0):
+        try:
+            ds[t]
+        except (OSError, RuntimeError, ValueError):
+            return t
+    return None
+
+
+def verify_demo(path: str, key: str, group: h5py.Group) -> DemoVerification:
+    """Read every dataset of the demo group `group` (demo `key` of file `path`) in full (see the module docstring)."""
+    actions = group.get(schema.ACTIONS)
+    frames = int(actions.shape[0]) if isinstance(actions, h5py.Dataset) and actions.shape else 0
+    result = DemoVerification(path, key, frames)
+    names: list[str] = []
+    group.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset) else None)
+    for name in sorted(names):
+        ds = group[name]
+        result.datasets.append(name)
+        try:
+            np.asarray(ds[()])
+        except (OSError, RuntimeError, ValueError) as exc:
+            row = _first_bad_row(ds)
+            where = f"row {row}" if row is not None else "its data"
+            kind = "checksum mismatch or corrupt chunk" if ds.fletcher32 else "corrupt chunk"
+            result.errors.append((name, f"{kind} at {where} ({exc})"))
+            continue
+        (result.checksummed if ds.fletcher32 else result.unchecked).append(name)
+    return result
+
+
+def verify_file(path: str, demos: list[str] | None = None) -> list[DemoVerification]:
+    """`verify_demo` of the demos `demos` (keys; default every demo, in file order) of one file."""
+    with h5py.File(path, "r") as f:
+        data = f[schema.DATA_GROUP]
+        keys = demos if demos is not None else sorted(data, key=schema.demo_sort_key)
+        return [verify_demo(path, k, data[k]) for k in keys]

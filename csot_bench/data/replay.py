@@ -2,7 +2,13 @@
 
 For each demo the env is made from the file's attributes (env id and kwargs), reset to the demo's episode
 (`reset(options={"episode": spec})`), and stepped with the recorded actions; `get_state()` is compared with
-`states[t]` before every action t.
+`states[t]` before every action t. Files whose states hold only MuJoCo's full physics state (no solver warm start,
+env bookkeeping or step count; see `CSOTEnv.state_layout`) are compared on that part.
+
+Replaying checks the states and actions only: the env replays without cameras. The recorded frames are
+verified separately, by default: every dataset of each replayed demo, images included, is read in full and
+its stored fletcher32 checksums must match (`integrity.verify_demo`). A demo passes when it reproduced and its
+frames verified; `--states-only` skips the frames, and the report then says that images were not read.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import numpy as np
 
 from csot_bench.cliargs import ArgumentParser, run_command
 from csot_bench.data import schema
+from csot_bench.data.integrity import DemoVerification, verify_file
 from csot_bench.data.reader import DemoFileError, DemoReader
 
 logger = logging.getLogger(__name__)
@@ -35,11 +42,18 @@ class Divergence:
     """First step whose state differs by more than the tolerance (None: none does)."""
     steps: int
     """Number of states compared."""
+    frames: DemoVerification | None = None
+    """What reading the demo's recorded frames found (None: not read, `frames=False`)."""
+
+    @property
+    def reproduced(self) -> bool:
+        """True when no step diverged."""
+        return self.first_step is None
 
     @property
     def ok(self) -> bool:
-        """True when no step diverged."""
-        return self.first_step is None
+        """True when no step diverged and the recorded frames, if read, verified."""
+        return self.reproduced and (self.frames is None or self.frames.ok)
 
 
 def compare_states(recorded: np.ndarray, replayed: np.ndarray, atol: float) -> Divergence:
@@ -74,6 +88,17 @@ def replay_states(env: Any, spec: dict, actions: np.ndarray) -> np.ndarray:
     return np.stack(states) if states else np.zeros((0, 0))
 
 
+def _as_recorded(env: Any, recorded: np.ndarray, replayed: np.ndarray) -> np.ndarray:
+    """The full physics part of `replayed` when `recorded` holds only that part, else `replayed` unchanged."""
+    layout = getattr(env.unwrapped, "state_layout", None)
+    if layout is None or np.ndim(recorded) != 2 or replayed.ndim != 2:
+        return replayed
+    physics = layout()["physics"]
+    if recorded.shape[1] == physics.stop != replayed.shape[1]:
+        return replayed[:, physics]
+    return replayed
+
+
 def default_make_env(path: str) -> Any:
     """The env that generated a dataset file, from its `env_id` / `env_kwargs` attributes."""
     import gymnasium
@@ -88,7 +113,11 @@ def default_make_env(path: str) -> Any:
 
 
 def replay_file(
-    path: str, demos: Sequence[int] | None = None, atol: float = 1e-9, make_env: Callable[[str], Any] = default_make_env
+    path: str,
+    demos: Sequence[int] | None = None,
+    atol: float = 1e-9,
+    make_env: Callable[[str], Any] = default_make_env,
+    frames: bool = True,
 ) -> dict[str, Divergence]:
     """Replay demos of one file.
 
@@ -97,6 +126,7 @@ def replay_file(
         demos: Demo indices (positions in the file's demo list; default all).
         atol: Largest absolute state difference that still counts as reproduced.
         make_env: Builds the env for a file path (tests inject one).
+        frames: Also read every recorded dataset of each demo (images included) and check its stored checksums.
 
     Returns:
         Demo key -> Divergence.
@@ -112,12 +142,18 @@ def replay_file(
         bad = [i for i in indices if not -n <= i < n]
         if bad:
             raise ValueError(f"{path} has {n} demos (indices 0 to {n - 1}); --demos {bad} is out of range")
+        checked = {}
+        if frames:
+            keys = [reader.demos[i].key for i in indices]
+            checked = {v.demo: v for v in verify_file(path, keys)}
         env = make_env(path)
         try:
             for i in indices:
                 ref = reader.demos[i]
                 data = reader.read_demo(i, keys=())
-                div = compare_states(data[schema.STATES], replay_states(env, ref.spec, data[schema.ACTIONS]), atol)
+                replayed = replay_states(env, ref.spec, data[schema.ACTIONS])
+                div = compare_states(data[schema.STATES], _as_recorded(env, data[schema.STATES], replayed), atol)
+                div = dataclasses.replace(div, frames=checked.get(ref.key))
                 out[ref.key] = div
                 logger.info(
                     "%s %s: max divergence %.3g, first diverging step %s", path, ref.key, div.max_abs, div.first_step
@@ -142,6 +178,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--atol", type=float, default=1e-9, help="largest absolute state difference that still counts as reproduced"
     )
+    p.add_argument(
+        "--states-only",
+        action="store_true",
+        help="replay and compare states only; do not read the recorded frames (images) or check their checksums",
+    )
     return p
 
 
@@ -152,16 +193,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     def run() -> int:
         ns = parser.parse_args(argv)
         logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
-        results = replay_file(ns.path, ns.demos, ns.atol)
-        print(f"{'demo':12s} {'steps':>6s} {'max |diff|':>12s}  first diverging step")
+        results = replay_file(ns.path, ns.demos, ns.atol, frames=not ns.states_only)
+        print(f"{'demo':12s} {'steps':>6s} {'max |diff|':>12s}  {'diverges at':>11s}  recorded frames")
         for key, div in results.items():
-            print(f"{key:12s} {div.steps:6d} {div.max_abs:12.3g}  {'-' if div.ok else div.first_step}")
-        bad = [k for k, d in results.items() if not d.ok]
-        print(
-            f"{len(results) - len(bad)}/{len(results)} demos reproduced within atol={ns.atol:g}"
-            + (f"; diverged: {', '.join(bad)}" if bad else "")
-        )
-        return 1 if bad else 0
+            if div.frames is None:
+                fr = "not read (--states-only)"
+            elif div.frames.ok:
+                v = div.frames
+                fr = f"{v.frames} frames, {len(v.datasets)} datasets read, {len(v.checksummed)} checksums matched"
+            else:
+                fr = "CORRUPT " + "; ".join(f"{k}: {why}" for k, why in div.frames.errors)
+            first = "-" if div.reproduced else str(div.first_step)
+            print(f"{key:12s} {div.steps:6d} {div.max_abs:12.3g}  {first:>11s}  {fr}")
+        diverged = [k for k, d in results.items() if not d.reproduced]
+        corrupt = [k for k, d in results.items() if d.frames is not None and not d.frames.ok]
+        line = f"{len(results) - len(diverged)}/{len(results)} demos reproduced within atol={ns.atol:g} (states)"
+        if ns.states_only:
+            line += "; recorded frames not read (--states-only): images unverified"
+        else:
+            line += f"; frames verified of {len(results) - len(corrupt)}/{len(results)} (every dataset read, checksums)"
+        if diverged:
+            line += f"; diverged: {', '.join(diverged)}"
+        if corrupt:
+            line += f"; corrupt frames: {', '.join(corrupt)}"
+        print(line)
+        return 1 if diverged or corrupt else 0
 
     return run_command("csot-replay", run, errors=(DemoFileError, OSError))
 

@@ -13,7 +13,7 @@
 /data/demo_N/obs/<camera>_extrinsics (T, 4, 4) float32                    (only with --depth)
 /data/demo_N/obs/proprio            (T, 15) float32 (csot_bench.labels.PROPRIO_LAYOUT)
 /data/demo_N/actions                (T, 7) float32
-/data/demo_N/states                 (T, S) float64, simulator state before action t
+/data/demo_N/states                 (T, S) float64, env.get_state() before action t (CSOTEnv.state_layout)
 /data/demo_N/rewards                (T,) float32
 /data/demo_N/dones                  (T,) bool
 /stats/<actions|proprio>/<mean|std|q01|q99|min|max>   (D,) float32

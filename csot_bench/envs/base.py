@@ -2,9 +2,9 @@
 
 ## Constructor keywords (validated on construction; a bad value raises ValueError naming the valid ones)
 - `split`: `"train"` (the fine-tuning distribution) or `"test"` (shifted, severity `level` 1-3).
-- `level`: 1, 2 or 3 (test severity; train episodes ignore it).
+- `level`: the int 1, 2 or 3 (test severity; train episodes ignore it); a bool or float is refused.
 - `image_size`: side S of the square images, an int in [16, 1024].
-- `cameras`: distinct names of the cameras to render (each env lists its `CAMERAS`).
+- `cameras`: a list or tuple of distinct names of the cameras to render (each env lists its `CAMERAS`).
 - `obs_mode`: `"rgb"` (images, masks, proprioception, instruction), `"rgbd"` (adds `<cam>_depth`,
   `<cam>_intrinsics` and `<cam>_extrinsics`) or `"state"` (a flat privileged float32 vector, no rendering).
 - `render_mode`: None or `"rgb_array"` (`render()` returns the agentview image).
@@ -19,14 +19,35 @@ both in the OpenCV convention. Then `proprio` (float32, env-specific) and `instr
 ## Episodes, state and pickling
 `info["episode_spec"]` is the episode's JSON; `reset(options={"episode": spec})` rebuilds that episode bit for
 bit. `info["success"]` (also `info["is_success"]`) is the success predicate; the episode terminates on success
-and is truncated at its step limit. `get_state()`/`set_state()` read and write the full physics state of the
-current episode. An env pickles mid-episode (for process pools and vector envs): the copy is rebuilt from its
-constructor keywords, the episode, the physics and solver warm-start state and the seeded generator, so it
-continues exactly as the original would; its renderer is created again on the first rendered observation.
+and is truncated at its step limit. Once an episode ended (terminated or truncated), `step()` raises
+`ResetNeeded` (a RuntimeError) until `reset()`: the episode is not simulated on (gymnasium's vector envs reset
+an ended env instead of stepping it). `get_state()` returns everything an exact continuation needs, laid out as
+`state_layout()` says: MuJoCo's full physics state (first, so old full-physics recordings are its prefix), the
+user inputs (ctrl, mocap poses, ...), the solver warm start, the env's own bookkeeping and the step count;
+`set_state()` of it in an env reset to the same episode continues bit for bit, truncation included. With a MuJoCo
+`mjtState` spec, `get_state(spec)`/`set_state(state, spec)` read and write just that MuJoCo state. An env
+pickles mid-episode (for process pools and vector envs): the copy is rebuilt from its constructor keywords, the
+episode, the physics and solver warm-start state and the seeded generator, so it continues exactly as the
+original would; its renderer is created again on the first rendered observation.
+
+## Determinism
+A step is a function of (episode, state, action) alone. The controller, the experts and the rest of the step path
+do their small linear algebra with MuJoCo's routines or in a fixed order of operations
+(`csot_bench.sim.smallmath`), never with BLAS or LAPACK, whose results depend on the thread count and on the CPU
+kernel picked at run time. Guaranteed: on the same machine and build (CPU, MuJoCo, NumPy, renderer), the core
+suites' trajectories, rendered observations and expert episodes are bit-identical whatever the BLAS / OpenMP
+thread count, in every process, and whatever the process simulated or rendered before (measured: 1, 2 and
+default OpenBLAS threads, and demos of single-threaded generator workers replay exactly with default threads).
+Across machines: not measured (one x86-64 machine with AVX-512 was available); there, forcing OpenBLAS's
+Nehalem and SkylakeX kernels changes no bit of the core suites, but MuJoCo's compiled code, libm and the
+rasteriser may still round differently on another CPU or build. The external suites run third-party code
+(Meta-World, Gymnasium-Robotics) that calls BLAS on small vectors (`np.linalg.norm`): measured bit-identical for
+1, 2 and default threads and both kernels here, but not guaranteed by this package.
 """
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 import gymnasium as gym
@@ -43,10 +64,34 @@ OBS_MODES = ("rgb", "rgbd", "state")
 RENDER_MODES = (None, "rgb_array")
 
 
+class ResetNeeded(RuntimeError):
+    """`step()` was called after the episode ended (terminated or truncated) and before `reset()`."""
+
+
 def check_choice(name: str, value, valid) -> None:
-    """Raise ValueError unless `value` is one of `valid` (the message lists them)."""
-    if value not in valid:
+    """Raise ValueError unless `value` is one of `valid` (the message lists them); a bool or float never stands in
+    for an int (`True` is not level 1, `2.0` is not level 2)."""
+    if not any(_kind(v) is _kind(value) and v == value for v in valid):
         raise ValueError(f"unknown {name} {value!r}; valid values: {list(valid)}")
+
+
+def _kind(x) -> type:
+    if isinstance(x, bool):
+        return bool
+    if isinstance(x, numbers.Integral):
+        return int
+    return float if isinstance(x, numbers.Real) else object
+
+
+def check_count(name: str, value, lo: int = 1, hi: int | None = None) -> None:
+    """Raise ValueError naming `name` unless `value` is an int (not a bool) in [lo, hi]."""
+    if (
+        not isinstance(value, numbers.Integral)
+        or isinstance(value, bool)
+        or value < lo
+        or (hi is not None and value > hi)
+    ):
+        raise ValueError(f"{name} must be an int in [{lo}, {'inf' if hi is None else hi}], got {value!r}")
 
 
 class CSOTEnv(gym.Env):
@@ -67,6 +112,8 @@ class CSOTEnv(gym.Env):
     """Length of the `obs_mode="state"` vector."""
     action_dim: int = labels.ACTION_DIM
     """Size of the action vector (`Box(-1, 1, (action_dim,), float32)`)."""
+    _ended: bool = False
+    """The last step terminated or truncated the episode; `step()` raises `ResetNeeded` until `reset()`."""
 
     def __init__(
         self,
@@ -84,8 +131,9 @@ class CSOTEnv(gym.Env):
         check_choice("level", level, pools.LEVELS)
         check_choice("obs_mode", obs_mode, OBS_MODES)
         check_choice("render_mode", render_mode, RENDER_MODES)
-        if not isinstance(image_size, int) or not 16 <= image_size <= 1024:
-            raise ValueError(f"image_size must be an int in [16, 1024], got {image_size!r}")
+        check_count("image_size", image_size, 16, 1024)
+        if not isinstance(cameras, (tuple, list)):
+            raise ValueError(f"cameras must be a list or tuple of names from {list(self.CAMERAS)}, got {cameras!r}")
         cameras = tuple(cameras)
         for cam in cameras:
             check_choice("camera", cam, self.CAMERAS)
@@ -150,6 +198,10 @@ class CSOTEnv(gym.Env):
         shape error."""
         if self.episode is None:
             raise RuntimeError("call reset() before step()")
+        if self._ended:
+            raise ResetNeeded(
+                "step() called after the episode ended (terminated or truncated): call reset() to start a new one"
+            )
         action = np.asarray(action, dtype=np.float64)
         if action.shape != (self.action_dim,):
             raise ValueError(f"action must have shape ({self.action_dim},){note}, got {action.shape}")
@@ -190,22 +242,77 @@ class CSOTEnv(gym.Env):
         return rgb
 
     # --- state, pickling, closing -----------------------------------------------------------------------------
-    def get_state(self, spec: int = mujoco.mjtState.mjSTATE_FULLPHYSICS) -> np.ndarray:
-        """The full physics state (time, qpos, qvel, act, ...) as float64, for demos and replay."""
-        m, d = self._physics()
-        state = np.empty(mujoco.mj_stateSize(m, spec))
-        mujoco.mj_getState(m, d, state, spec)
-        return state
+    _STATE_PARTS = (
+        ("physics", mujoco.mjtState.mjSTATE_FULLPHYSICS),
+        ("user", mujoco.mjtState.mjSTATE_USER),
+        ("warmstart", mujoco.mjtState.mjSTATE_WARMSTART),
+    )
 
-    def set_state(self, state: np.ndarray, spec: int = mujoco.mjtState.mjSTATE_FULLPHYSICS) -> None:
-        """Set a state of `get_state` (same episode) and recompute derived quantities."""
+    def state_layout(self) -> dict[str, slice]:
+        """Where each part of the `get_state()` vector lies, in order, for the current episode:
+
+        - `physics`: MuJoCo's mjSTATE_FULLPHYSICS (time, qpos, qvel, act, plugin state), always first, so
+          `state[layout["physics"]]` is what `get_state(mujoco.mjtState.mjSTATE_FULLPHYSICS)` returns;
+        - `user`: mjSTATE_USER (ctrl, applied forces, equality activations, mocap poses, userdata);
+        - `warmstart`: mjSTATE_WARMSTART, the constraint solver's warm start (nv values);
+        - `extra`: the env's own bookkeeping beyond MuJoCo (empty for the core suites);
+        - `step`: the step count of the episode (one value), which decides truncation.
+        """
+        m = self._physics()[0]
+        sizes = [(name, mujoco.mj_stateSize(m, spec)) for name, spec in self._STATE_PARTS]
+        sizes += [("extra", len(self._extra_state())), ("step", 1)]
+        layout, at = {}, 0
+        for name, size in sizes:
+            layout[name] = slice(at, at + size)
+            at += size
+        return layout
+
+    def _extra_state(self) -> np.ndarray:
+        """Float64 bookkeeping beyond the MuJoCo state that exact continuation needs (fixed size per episode)."""
+        return np.zeros(0)
+
+    def _set_extra_state(self, extra: np.ndarray) -> None:
+        """Restore `_extra_state` (called after the MuJoCo state and derived quantities are set)."""
+
+    def get_state(self, spec: int | None = None) -> np.ndarray:
+        """The state of the current episode as a float64 vector.
+
+        With no `spec`: everything an exact continuation needs, laid out as `state_layout()` says (MuJoCo's full
+        physics and user inputs, the solver warm start, the env's own bookkeeping and the step count);
+        `set_state` of it in an env reset to the same episode makes the following steps bit for bit those the
+        original would take, truncation included. With a MuJoCo `mjtState` spec: just that MuJoCo state.
+        """
         m, d = self._physics()
-        size = mujoco.mj_stateSize(m, spec)
+        if spec is not None:
+            state = np.empty(mujoco.mj_stateSize(m, spec))
+            mujoco.mj_getState(m, d, state, spec)
+            return state
+        parts = [self.get_state(part) for _, part in self._STATE_PARTS]
+        parts += [np.asarray(self._extra_state(), dtype=np.float64), np.array([float(self._t)])]
+        return np.concatenate(parts)
+
+    def set_state(self, state: np.ndarray, spec: int | None = None) -> None:
+        """Set a state of `get_state` (same episode, same `spec`) and recompute derived quantities.
+
+        Without `spec` this also restores the warm start, the env's bookkeeping and the step count."""
+        m, d = self._physics()
+        layout = self.state_layout() if spec is None else None
+        size = layout["step"].stop if spec is None else mujoco.mj_stateSize(m, spec)
         state = np.asarray(state, dtype=np.float64)
         if state.shape != (size,):
             raise ValueError(f"state must have shape ({size},) for this episode, got {state.shape}")
-        mujoco.mj_setState(m, d, state, spec)
+        if spec is not None:
+            mujoco.mj_setState(m, d, state, spec)
+            mujoco.mj_forward(m, d)
+            self._physics_changed()
+            return
+        for name, part in self._STATE_PARTS[:2]:
+            mujoco.mj_setState(m, d, state[layout[name]], part)
         mujoco.mj_forward(m, d)
+        # mj_forward replaced the solver's warm start with its own result: put the saved one back
+        mujoco.mj_setState(m, d, state[layout["warmstart"]], mujoco.mjtState.mjSTATE_WARMSTART)
+        self._set_extra_state(state[layout["extra"]])
+        self._t = int(state[layout["step"]][0])
         self._physics_changed()
 
     def __getstate__(self):
@@ -214,6 +321,7 @@ class CSOTEnv(gym.Env):
             snapshot = {
                 "episode": self.episode.to_dict(),
                 "t": self._t,
+                "ended": self._ended,
                 **self._snapshot_extra(),
                 "integration": self.get_state(mujoco.mjtState.mjSTATE_INTEGRATION),
                 "warmstart": self.get_state(mujoco.mjtState.mjSTATE_WARMSTART),
@@ -236,7 +344,7 @@ class CSOTEnv(gym.Env):
             m, d = self._physics()
             mujoco.mj_setState(m, d, snap["warmstart"], mujoco.mjtState.mjSTATE_WARMSTART)
             self._restore_extra(snap)
-            self._t = snap["t"]
+            self._t, self._ended = snap["t"], snap["ended"]
 
     def close(self):
         if self._renderer is not None:

@@ -17,7 +17,11 @@ MAX_EPISODE_STEPS = 200
 LIST_SEED = 20261212
 """Seed of the core suites' episode lists (with the suite's position in the table)."""
 EPISODES_PER_TASK = 10
-"""Episodes of each task in each core list."""
+"""Fewest episodes of each task in each core list."""
+MIN_LIST_EPISODES = 100
+"""Fewest episodes of each core list: its tasks get ceil(100 / number of tasks) each when that is more than
+EPISODES_PER_TASK (a list with 2 tasks has 50 of each), so every per-list success rate has a 95% Wilson interval
+of at most +-10 points at 50% success."""
 
 _LISTS = ListStore(LIST_DIR, EpisodeSpec.from_dict, f"episode lists {EPISODE_LIST_VERSION}")
 
@@ -58,6 +62,7 @@ for _index, (_name, _env_id, _axes, _title) in enumerate(_CORE):
             store=_LISTS,
             list_seed=(LIST_SEED, _index),
             episodes_per_task=EPISODES_PER_TASK,
+            min_list_episodes=MIN_LIST_EPISODES,
             collector="csot_bench.experts.collect:DemoCollector",
             action_dim=ACTION_DIM,
             title=_title,

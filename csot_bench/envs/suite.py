@@ -38,18 +38,29 @@ one-hot (7). Cameras: `agentview` (third person, pose randomised on the Scene ax
 `split="train"` draws the fine-tuning distribution (the same for every suite); `split="test"` shifts the suite's own
 axis (all three for Compound) at severity `level` 1-3. Every episode is an `EpisodeSpec`, whose JSON is
 `info["episode_spec"]` (a string, so infos share no mutable objects); `reset(options={"episode": spec})` with the
-spec, its dict or its JSON rebuilds the episode bit for bit. `info["factors"]` holds the flat factor values.
+spec, its dict or its JSON rebuilds the episode bit for bit; every field of such a spec is checked first against
+its pool and range (`csot_bench.spec.validate`, and the task's relations and reference), and a bad one raises
+ValueError naming the field path, the value and what is allowed. `info["factors"]` holds the flat factor values.
 
 ## Success conditions (checked every step; the episode terminates on success)
-- reach: the gripper touches the target, the hand is still (< 5 cm/s), the target still stands on the table.
-- lift: both fingers hold the target, its lowest point is 8 cm above the table, clear of the table, moving < 5 cm/s.
-- place-on / place-in: the target rests on / inside the receptacle (contact, within its footprint, below the rim
-  for place-in), not touching the table or the gripper, settled (< 3 cm/s, < 0.5 rad/s), upright where it has one.
-- place-beside / push: the target rests on the table in the instructed relation to the reference (within 10 cm,
-  in line), released (push: not grasped) and settled.
-- stack: the target rests on top of the reference, which stands on the table; both upright; released and settled.
+- every task: each object the instruction does not ask to move (reference, receptacle, stack base, distractors;
+  for reach the target too) is within 2 cm and 15 degrees of its rest pose (`csot_bench.tasks.base.EpisodeLog`).
+- reach: the hand or a finger touches the target, the hand is still (< 5 cm/s), the target stands on the table.
+- lift: the target is pinched between the fingers, touches nothing but the gripper, its lowest point is 8 cm
+  above the table, moving < 5 cm/s.
+- place-on / place-in: the target rests on / inside the receptacle alone (contact, within its footprint, below the
+  rim for place-in), not touching the table or the gripper, settled (< 3 cm/s, < 0.5 rad/s), upright where it has
+  one.
+- place-beside / push: the target rests on the table within 30 degrees of the relation's axis from the reference
+  and at most r_target + r_reference + 6 cm from it, released (push: not grasped), settled, upright where it has
+  one; a push never lifts the target above 2 cm nor has it airborne for more than 3 steps.
+- stack: the target rests on top of the reference alone; the reference stands on the table where it stood; both
+  upright; released and settled.
 Episodes are truncated at the task's step limit; a physics instability ends the episode with
-`info["physics_unstable"] = True` and the last valid observation.
+`info["physics_unstable"] = True` and the last valid observation. An object that leaves the table (its centre
+drops below the table top) ends the episode as a failure: truncated (not terminated, so `terminated` still means
+success) with `info["object_off_table"] = True` (False in every other info); the floor catches it, so it rests
+there instead of falling.
 """
 
 from __future__ import annotations
@@ -62,17 +73,20 @@ import numpy as np
 
 from csot_bench import labels
 from csot_bench.envs import spaces as obs_spaces
-from csot_bench.envs.base import CSOTEnv, check_choice
+from csot_bench.envs.base import CSOTEnv, check_choice, check_count
 from csot_bench.episodes.sampler import sample_episode
 from csot_bench.factors import pools
 from csot_bench.sim.controller import EEDeltaController
 from csot_bench.sim.scene import CAMERA_FOVY, SUBSTEPS, SceneModel
 from csot_bench.sim.state import SimView
-from csot_bench.spec import EpisodeSpec
+from csot_bench.spec import EpisodeSpec, check_task
 from csot_bench.suites import get_suite, suite_names
 from csot_bench.tasks import TASKS
+from csot_bench.tasks.base import EpisodeLog
 
 WRIST_FOVY = 75.0
+OFF_TABLE_Z = -0.05
+"""Height (m, table frame) below which an object's centre has left the table top: it fell over the edge."""
 
 
 class SuiteEnv(CSOTEnv):
@@ -95,6 +109,7 @@ class SuiteEnv(CSOTEnv):
         model_cache: int = 4,
     ):
         check_choice("suite", suite, suite_names(external=False))
+        check_count("model_cache", model_cache)
         super().__init__(
             split=split,
             level=level,
@@ -137,8 +152,8 @@ class SuiteEnv(CSOTEnv):
         options = self._check_reset_options(options)
         if "episode" in options:
             episode = options["episode"]
-            episode = episode if isinstance(episode, EpisodeSpec) else EpisodeSpec.from_dict(episode)
-            check_choice("episode task", episode.task, TASKS)
+            episode = episode.validate() if isinstance(episode, EpisodeSpec) else EpisodeSpec.from_dict(episode)
+            check_task(episode, TASKS[episode.task])
         else:
             episode_seed = int(self.np_random.integers(2**31 - 1))
             episode = sample_episode(self.np_random, self.suite, self.split, self.level, self.task, episode_seed)
@@ -150,10 +165,11 @@ class SuiteEnv(CSOTEnv):
         self.controller = EEDeltaController(
             s.model, s.arm_qpos, s.arm_dof, s.grip_site, s.arm_act, s.finger_act, s.home_qpos
         )
-        self._t = 0
+        self._t, self._ended = 0, False
         self._task = TASKS[episode.task]
         self._episode_json, self._factors = episode.to_json(), episode_factors(episode)
         self._upright = self._target_upright(episode)
+        self._log = self._task.start(self.view, episode)
         return self._observation(), self._info(False, False)
 
     @staticmethod
@@ -173,10 +189,24 @@ class SuiteEnv(CSOTEnv):
         self._t += 1
         if self.view.unstable(warnings):
             self.set_state(before, mujoco.mjtState.mjSTATE_INTEGRATION)
+            self._ended = True
             return self._observation(), 0.0, False, True, self._info(False, True)
-        success = self._task.success(self.view, self.episode.relation, self._upright)
-        truncated = self._t >= self.episode.max_steps and not success
-        return self._observation(), float(success), success, truncated, self._info(success, False)
+        self._log.record(self.view)
+        success = self._task.success(self.view, self.episode.relation, self._upright, self._log)
+        off_table = self._object_off_table()
+        truncated = (self._t >= self.episode.max_steps or off_table) and not success
+        self._ended = success or truncated
+        return self._observation(), float(success), success, truncated, self._info(success, False, off_table)
+
+    def _object_off_table(self) -> bool:
+        """Whether an object has left the table (its centre is below the table top: it went over the edge)."""
+        return any(self.view.pos(i)[2] < OFF_TABLE_Z for i in range(len(self.episode.objects)))
+
+    def _snapshot_extra(self) -> dict[str, Any]:
+        return {"task_log": self._log.to_dict()}
+
+    def _restore_extra(self, snapshot: dict[str, Any]) -> None:
+        self._log = EpisodeLog.from_dict(snapshot["task_log"])
 
     # --- observations --------------------------------------------------------------------------------------
     def _physics(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
@@ -208,7 +238,7 @@ class SuiteEnv(CSOTEnv):
         obs["instruction"] = episode.instruction
         return obs
 
-    def _info(self, success: bool, unstable: bool) -> dict[str, Any]:
+    def _info(self, success: bool, unstable: bool, off_table: bool = False) -> dict[str, Any]:
         episode = self.episode
         info = {
             "success": bool(success),
@@ -219,6 +249,7 @@ class SuiteEnv(CSOTEnv):
             "step": self._t,
             "episode_spec": self._episode_json,
             "factors": dict(self._factors),
+            "object_off_table": bool(off_table),
         }
         if unstable:
             info["physics_unstable"] = True

@@ -55,9 +55,10 @@ def list_checksum(suite: str, split: str, level: int = 0) -> str:
 
 
 def draw_list(suite: str, split: str, level: int, per_task: int | None = None) -> list:
-    """Draw the list from its fixed seeds: `per_task` (default: the suite's) episodes of every task the split has."""
+    """Draw the list from its fixed seeds: `per_task` (default: `Suite.list_episodes_per_task`) episodes of every
+    task the split has."""
     entry = get_suite(suite)
-    per_task = entry.episodes_per_task if per_task is None else per_task
+    per_task = entry.list_episodes_per_task(split, level) if per_task is None else per_task
     draw_level = level if split == "test" else 1
     if entry.external:
         return _draw_on_env(entry, split, level, draw_level, per_task)

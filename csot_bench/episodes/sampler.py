@@ -2,6 +2,8 @@
 
 A suite shifts its own axis at test time and keeps the others at their train pools; `compound` shifts all three.
 Train splits of every suite are the same fine-tuning distribution, which excludes every held-out combination.
+Placement applies to every object (target, reference, distractors): all of them stand in the train rectangle, or
+all in the test ring of the level when the Object axis is shifted.
 """
 
 from __future__ import annotations
@@ -10,17 +12,13 @@ import numpy as np
 
 from csot_bench.factors import pools
 from csot_bench.sim.shapes import footprint
-from csot_bench.spec import EpisodeSpec, ObjectSpec, SceneSpec
+from csot_bench.spec import WORKSPACE, EpisodeSpec, ObjectSpec, SceneSpec
 from csot_bench.suites import get_suite
 from csot_bench.tasks import TASKS
-from csot_bench.tasks.base import RELATION_DIRECTIONS, relation_holds_xy
+from csot_bench.tasks.base import RELATION_DIRECTIONS, RELATION_GAP
 
-WORKSPACE = ((-0.2, 0.16), (-0.32, 0.32))
-"""Table region (x, y) every object centre and goal stays in: reachable with the gripper pointing down."""
 REACH = ((-0.25, 0.23), (-0.33, 0.33))
 """Table region the gripper can reach pointing down (where an expert's push starts)."""
-LANDMARKS = ((-0.22, 0.2), (-0.38, 0.38))
-"""Table region a push's reference object may stand in (it is never grasped)."""
 CLEARANCE = 0.025
 """Free space (m) kept between the footprints of any two objects at the start of an episode."""
 MAX_TRIES = 3000
@@ -33,6 +31,33 @@ def _uniform_band(rng: np.random.Generator, bands: tuple[tuple[float, float], ..
 
 def _band(table: dict, shifted: bool, level: int) -> tuple[tuple[float, float], ...]:
     return table[level] if shifted else table["train"]
+
+
+def placement_distance(xy) -> float:
+    """How far (m) point `xy` lies outside the train placement rectangle: the larger of its x and y distances
+    (0 inside)."""
+    (xlo, xhi), (ylo, yhi) = pools.PLACEMENT_TRAIN
+    return max(xlo - xy[0], xy[0] - xhi, ylo - xy[1], xy[1] - yhi, 0.0)
+
+
+def in_placement(xy, level: int | None) -> bool:
+    """Whether `xy` lies in the train placement rectangle (`level` None) or in the test ring of `level`."""
+    if level is None:
+        return _in_box(xy, pools.PLACEMENT_TRAIN)
+    lo, hi = pools.PLACEMENT_RINGS[level]
+    return lo <= placement_distance(xy) <= hi
+
+
+def _placement_xy(rng, level: int | None, box=WORKSPACE):
+    """A uniform point of `box` in the placement region of `level` (None: train), or None after many tries."""
+    if level is None:
+        (xlo, xhi), (ylo, yhi) = pools.PLACEMENT_TRAIN
+        box = ((max(xlo, box[0][0]), min(xhi, box[0][1])), (max(ylo, box[1][0]), min(yhi, box[1][1])))
+    for _ in range(200):
+        xy = (float(rng.uniform(*box[0])), float(rng.uniform(*box[1])))
+        if in_placement(xy, level):
+            return xy
+    return None
 
 
 def _train_allowed(task: str, category: str | None, relation: str | None) -> bool:
@@ -50,7 +75,8 @@ def _combination(rng, task, obj_split: str, task_shift: bool, level: int) -> tup
     categories = [c for c in pools.OBJECTS[obj_split] if spec.accepts(pools.OBJECT_CATEGORIES[c])]
     if task_shift and level == 1:
         if obj_split == "test":  # every (skill, unseen object) pair is held out
-            return categories[rng.integers(len(categories))], spec.relations[rng.integers(len(spec.relations))]
+            relations = [r for r in spec.relations if _train_allowed(task, None, r)]  # no level-2/3 relation
+            return categories[rng.integers(len(categories))], relations[rng.integers(len(relations))]
         pairs = [c for t, c in pools.TASK_HELD_OUT[1]["skill_object"] if t == task]
         relations = [r for r in spec.relations if _train_allowed(task, None, r)]
         return pairs[rng.integers(len(pairs))], relations[rng.integers(len(relations))]
@@ -107,38 +133,94 @@ def _free(xy, radius, placed) -> bool:
     return all(np.hypot(xy[0] - p[0], xy[1] - p[1]) >= radius + r + CLEARANCE for p, r in placed)
 
 
+START_GAP = (RELATION_GAP + 0.015, RELATION_GAP + 0.11)
+"""Free gap (m) between the footprint circles of target and reference at the start of a relation task: beyond
+RELATION_GAP, so that no relation holds at reset whatever the bearing."""
+RELATION_TASKS = ("push", "place-beside")
+"""Tasks whose goal is a spatial relation of the target to the reference object."""
+GOAL_GAP = 0.03
+"""Free gap (m) between target and reference at a relation's goal point (the one the experts aim at)."""
+
+
+def _relation_goal_ok(task: str, relation: str, txy, rxy, rt: float, rr: float) -> tuple[bool, list]:
+    """Whether the goal of `relation` is on the workspace (for push also whether the hand can stand behind the
+    target at its start, on the line to the goal), and the points distractors must keep clear of."""
+    u = np.asarray(RELATION_DIRECTIONS[relation])
+    goal = np.asarray(rxy) + u * (rt + rr + GOAL_GAP)
+    if not _in_box(goal, WORKSPACE):
+        return False, []
+    keep = [(tuple(goal), rt)]
+    if task == "push":  # the hand starts behind the target, on the line from it to the goal
+        line = goal - np.asarray(txy)
+        hand_start = np.asarray(txy) - line / max(float(np.hypot(*line)), 1e-6) * (rt + 0.06)
+        if not _in_box(hand_start, REACH):
+            return False, []
+        keep.append((tuple(hand_start), 0.03))
+    return True, keep
+
+
+def _relation_spot(rng, task: str, relation: str, offset, rt: float, rr: float, region):
+    """A layout (as `_layout` returns it) of a target at `offset` from the reference in which the goal of
+    `relation` is reachable, or None when many placements in the region find none."""
+    for _ in range(100):
+        txy = _placement_xy(rng, region)
+        if txy is None:
+            continue
+        rxy = np.asarray(txy) - offset
+        if not (_in_box(rxy, WORKSPACE) and in_placement(rxy, region)):
+            continue
+        ok, keep = _relation_goal_ok(task, relation, txy, rxy, rt, rr)
+        if ok:
+            return txy, tuple(float(v) for v in rxy), [(txy, rt), *keep, (tuple(rxy), rr)]
+    return None
+
+
 def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference: ObjectSpec | None, region):
-    """Positions of target and reference (and the goal points distractors must keep clear of), or None to retry."""
+    """Positions of target and reference (and the goal points distractors must keep clear of), or None to retry.
+    Both centres lie in the placement region `region` (a test level, or None for the train rectangle).
+
+    In the relation tasks the relative layout is drawn first and without the relation: the target's bearing from
+    the reference uniform on the circle, the gap between their footprints in START_GAP (where no relation holds).
+    That bearing and gap are kept only if the pair fits the region with a reachable goal for every relation, so
+    which bearings occur does not depend on the instructed one; the pair is then placed where the instructed
+    relation's goal is reachable."""
     rt = _radius(target)
-    txy = (rng.uniform(*region[0]), rng.uniform(*region[1]))
     if reference is None:
-        return txy, None, [(txy, rt)]
+        txy = _placement_xy(rng, region)
+        return None if txy is None else (txy, None, [(txy, rt)])
     rr = _radius(reference)
-    if task == "push":  # the target starts beyond its goal, on the far side from the reference, and is pushed back
-        u = np.asarray(RELATION_DIRECTIONS[relation])
-        gap = rt + rr + 0.03
-        rxy = np.asarray(txy) - u * (gap + rng.uniform(0.08, 0.13))
-        goal = rxy + u * gap
-        hand_start = np.asarray(txy) + u * (rt + 0.06)
-        keep = [(txy, rt), (tuple(goal), rt), (tuple((goal + txy) / 2), rt), (tuple(hand_start), 0.03)]
-        # the reference is only a landmark: it may stand anywhere on the visible table
-        if not (_in_box(goal, WORKSPACE) and _in_box(hand_start, REACH) and _in_box(rxy, LANDMARKS)):
+    if task in RELATION_TASKS:
+        angle = rng.uniform(-np.pi, np.pi)
+        offset = (rt + rr + rng.uniform(*START_GAP)) * np.array([np.cos(angle), np.sin(angle)])
+        chosen = _relation_spot(rng, task, relation, offset, rt, rr, region)
+        others = (r for r in RELATION_DIRECTIONS if r != relation)
+        if chosen is None or any(_relation_spot(rng, task, r, offset, rt, rr, region) is None for r in others):
             return None
-        return txy, tuple(float(v) for v in rxy), keep + [(tuple(rxy), rr)]
-    else:
-        angle, dist = rng.uniform(-np.pi, np.pi), rng.uniform(rt + rr + 0.06, rt + rr + 0.18)
-        rxy = np.asarray(txy) + dist * np.array([np.cos(angle), np.sin(angle)])
-        keep = [(txy, rt)]
-        if task == "place-beside":
-            if relation_holds_xy(relation, txy, rxy, rt, rr):  # already done at the start: draw again
-                return None
-            goal = rxy + np.asarray(RELATION_DIRECTIONS[relation]) * (rt + rr + 0.03)
-            if np.hypot(*(goal - txy)) < 0.08 or not _in_box(goal, WORKSPACE):
-                return None
-            keep.append((tuple(goal), rt))
-    if not _in_box(rxy, WORKSPACE) or not _free(rxy, rr, [(txy, rt)]):
+        return chosen
+    txy = _placement_xy(rng, region)
+    if txy is None:
         return None
-    return txy, tuple(float(v) for v in rxy), keep + [(tuple(rxy), rr)]
+    angle, dist = rng.uniform(-np.pi, np.pi), rng.uniform(rt + rr + 0.06, rt + rr + 0.18)
+    rxy = np.asarray(txy) + dist * np.array([np.cos(angle), np.sin(angle)])
+    if not _in_box(rxy, WORKSPACE) or not _free(rxy, rr, [(txy, rt)]) or not in_placement(rxy, region):
+        return None
+    return txy, tuple(float(v) for v in rxy), [(txy, rt), (tuple(rxy), rr)]
+
+
+def _place_distractors(rng, distractors: list[ObjectSpec], region, keep) -> list[ObjectSpec] | None:
+    """The distractors at free points of the placement region `region`, or None when one finds no spot."""
+    keep, out = list(keep), []
+    for d in distractors:
+        r = _radius(d)
+        for _ in range(60):
+            xy = _placement_xy(rng, region)
+            if xy is not None and _free(xy, r, keep):
+                out.append(ObjectSpec(**{**d.__dict__, "xy": xy}))
+                keep.append((xy, r))
+                break
+        else:
+            return None
+    return out
 
 
 def sample_episode(
@@ -157,7 +239,22 @@ def sample_episode(
     colors = pools.COLOR_POOLS[obj_split]
     materials = pools.MATERIAL_POOLS[obj_split]
     scale = _band(pools.SCALE_RANGES, obj_shift, level)
-    region = pools.PLACEMENT_REGIONS[level if obj_shift else "train"]
+    region = level if obj_shift else None  # every object's placement: the test ring of `level` or the train box
+    lo, hi = pools.DISTRACTOR_COUNT[level if scene_shift else "train"]
+    names = pools.DISTRACTOR_POOLS["test" if scene_shift else "train"]
+    distractors = [
+        _object(
+            rng,
+            "distractor",
+            names[rng.integers(len(names))],
+            "train",
+            ((0.9, 1.1),),
+            pools.DISTRACTOR_COLORS,
+            ("matte", "plastic"),
+            yaw=rng.uniform(-np.pi, np.pi),
+        )
+        for _ in range(int(rng.integers(lo, hi + 1)))
+    ]
 
     for attempt in range(MAX_TRIES):
         if attempt and attempt % 50 == 0:  # this combination may not fit the region: draw another
@@ -203,40 +300,23 @@ def sample_episode(
         if reference is not None and reference.color == target.color:
             continue
         layout = _layout(rng, task, relation, target, reference, region)
-        if layout is not None:
+        if layout is None:
+            continue
+        placed = _place_distractors(rng, distractors, region, layout[2])
+        if placed is not None:  # every distractor found a free spot in the region: the count stays as drawn
             break
     else:
         raise RuntimeError(f"could not lay out a {task!r} episode in {MAX_TRIES} tries")
-    txy, rxy, placed = layout
+    txy, rxy, _ = layout
     objects = [ObjectSpec(**{**target.__dict__, "xy": tuple(float(v) for v in txy)})]
     if reference is not None:
         objects.append(ObjectSpec(**{**reference.__dict__, "xy": rxy}))
+    objects.extend(placed)
 
-    lo, hi = pools.DISTRACTOR_COUNT[level if scene_shift else "train"]
-    names = pools.DISTRACTOR_POOLS["test" if scene_shift else "train"]
-    for _ in range(int(rng.integers(lo, hi + 1))):
-        d = _object(
-            rng,
-            "distractor",
-            names[rng.integers(len(names))],
-            "train",
-            ((0.9, 1.1),),
-            pools.DISTRACTOR_COLORS,
-            ("matte", "plastic"),
-            yaw=rng.uniform(-np.pi, np.pi),
-        )
-        r = _radius(d)
-        for _ in range(MAX_TRIES):
-            xy = (float(rng.uniform(*WORKSPACE[0])), float(rng.uniform(*WORKSPACE[1])))
-            if _free(xy, r, placed):
-                objects.append(ObjectSpec(**{**d.__dict__, "xy": xy}))
-                placed.append((xy, r))
-                break
-
-    tex = {s: pools.TEXTURES[s]["test" if scene_shift else "train"] for s in pools.TEXTURES}
+    tex = {s: pools.TEXTURES[s]["test" if scene_shift else "train"] for s in ("table", "wall")}
     scene = SceneSpec(
         table_texture=tex["table"][rng.integers(len(tex["table"]))],
-        floor_texture=tex["floor"][rng.integers(len(tex["floor"]))],
+        floor_texture=pools.FLOOR_TEXTURE,
         wall_texture=tex["wall"][rng.integers(len(tex["wall"]))],
         light_azimuth=_uniform_band(rng, _band(pools.LIGHT["azimuth"], scene_shift, level)),
         light_elevation=_uniform_band(rng, _band(pools.LIGHT["elevation"], scene_shift, level)),

@@ -53,7 +53,8 @@ class EvalConfig:
     split: str = field(default="all", metadata={"choices": SPLIT_CHOICES})
     """train, test or all (test = every level 1-3)."""
     episodes: int | None = None
-    """First N episodes of each list; None = the whole list."""
+    """N episodes of each list, spread over it: every len/N-th (positions floor(k * len / N), k = 0..N-1), so a
+    quick run sees every task of a list sorted by task; deterministic. None = the whole list."""
     seed: int = 0
     """Seed of the agent's randomness (the episodes themselves are fixed)."""
     shard: tuple[int, int] = (0, 1)

@@ -73,15 +73,32 @@ def prepare_out(cfg: EvalConfig) -> None:
 PROVENANCE_FILE = "provenance.json"
 
 
-def _write_provenance(out: str) -> None:
-    """Commit, package version and hardware when the run first started (kept across resumes)."""
-    path = os.path.join(out, PROVENANCE_FILE)
-    if os.path.exists(path):
-        return
+def _write_provenance(out: str, access: dict[str, Any]) -> None:
+    """Commit, package version, hardware and the agent's access record (`submit.agent_access`: the observation
+    keys the harness hands it, masks or not, state or not) when the run first started, kept across resumes; a
+    resume whose agent is granted other access is refused."""
     from csot_bench.eval.submit import provenance
 
-    with open(path, "w") as f:
-        json.dump(provenance(), f, indent=1)
+    path = os.path.join(out, PROVENANCE_FILE)
+    if os.path.exists(path):
+        with open(path) as f:
+            prov = json.load(f)
+        before = prov.get("agent_access")
+        if before is None:  # a run started by an older csot-eval: record the access now
+            prov["agent_access"] = access
+        elif before != access:
+            raise ConfigMismatchError(
+                f"{out} holds a run whose agent was granted other observation access: {before} (existing) != "
+                f"{access} (now); use a new --out"
+            )
+        else:
+            return
+    else:
+        prov = provenance(access)
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(prov, f, indent=1)
+    os.replace(tmp, path)
 
 
 def video_path(cfg: EvalConfig, ref: EpisodeRef) -> str | None:
@@ -104,8 +121,11 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
         agent = make_agent(cfg.agent, cfg.checkpoint, **cfg.agent_kwargs)
     elif cfg.num_envs > 1:
         raise ValueError("an agent instance can only be evaluated in-process (num_envs=1)")
+    from csot_bench.eval.submit import agent_access
+
+    access = agent_access(agent, cfg.agent, cfg.cameras)
     prepare_out(cfg)
-    _write_provenance(cfg.out)
+    _write_provenance(cfg.out, access)
     refs = select_episodes(cfg.suite, cfg.split, cfg.episodes, cfg.shard)
     if list_checksums(cfg.suite, cfg.split) != cfg.list_checksums:
         raise ConfigMismatchError("the episode lists changed while the run started; run it again")

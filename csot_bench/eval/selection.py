@@ -1,4 +1,4 @@
-"""Which episodes a run plays: the fixed lists, the first N of each, and the shard's share of them."""
+"""Which episodes a run plays: the fixed lists, N of each spread evenly over it, and the shard's share of them."""
 
 from __future__ import annotations
 
@@ -30,15 +30,26 @@ def selected_lists(suite: str, split: str) -> list[tuple[str, str, int]]:
     return [x for x in candidates if suite in ("all", x[0]) and split in ("all", x[1])]
 
 
+def stride_indices(length: int, episodes: int | None) -> list[int]:
+    """Positions of the `episodes` played from a list of `length`: every one when `episodes` is None or not
+    below `length`, else `floor(k * length / episodes)` for k = 0..episodes-1 (every length/episodes-th episode,
+    starting with the first). The lists are sorted by task, so this spreads a quick run over all of a list's tasks;
+    it is deterministic and the same N always gives the same episodes."""
+    if not episodes or episodes >= length:
+        return list(range(length))
+    return [k * length // episodes for k in range(episodes)]
+
+
 def select_episodes(
     suite: str, split: str, episodes: int | None = None, shard: tuple[int, int] = (0, 1)
 ) -> list[EpisodeRef]:
-    """The episodes of the selected lists (first `episodes` of each), then every n-th from position i."""
+    """The episodes of the selected lists (`episodes` of each, spread by `stride_indices`; an episode keeps its
+    index in its list), then every n-th from position i."""
     refs = []
     for s, sp, lv in selected_lists(suite, split):
         specs = load_list(s, sp, lv)
-        for index, spec in enumerate(specs[:episodes] if episodes else specs):
-            refs.append(EpisodeRef(list_name(s, sp, lv), index, s, sp, lv, spec))
+        for index in stride_indices(len(specs), episodes):
+            refs.append(EpisodeRef(list_name(s, sp, lv), index, s, sp, lv, specs[index]))
     i, n = shard
     return refs[i::n]
 

@@ -27,7 +27,7 @@ class Demo:
     actions: np.ndarray
     """(T, 7) float32."""
     states: np.ndarray
-    """(T, S) float64: full physics state before action t."""
+    """(T, S) float64: `env.get_state()` before action t (layout: `CSOTEnv.state_layout`)."""
     rewards: np.ndarray
     """(T,) float32."""
     dones: np.ndarray

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from csot_bench.sim import geometry
+from csot_bench.sim import geometry, smallmath
 from csot_bench.sim.controller import POS_STEP, ROT_STEP
 from csot_bench.sim.state import SimView
 
@@ -40,7 +40,7 @@ def servo(view: SimView, pos: np.ndarray, yaw: float, gripper: float, speed: flo
     rot = geometry.rotvec_from_quat(geometry.quat_mul(down_quat(yaw), geometry.quat_conj(view.ee_quat())))
     action[3:6] = np.clip(rot / ROT_STEP, -1.0, 1.0)
     action[6] = gripper
-    return action, float(np.linalg.norm(err))
+    return action, smallmath.norm(err)
 
 
 def grasp_yaw(view: SimView, i: int) -> float:
@@ -60,9 +60,9 @@ def grasp_width(view: SimView, i: int, yaw: float) -> float:
     """Object width between the fingers when grasped at `yaw`."""
     points = np.concatenate([view.scene._geom_points(g) for g in view.scene.obj_geoms[i]])
     mat = view.data.xmat[view.scene.obj_bodies[i]].reshape(3, 3)
-    world = points @ mat.T
+    world = smallmath.rotate_rows(points, mat)
     axis = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-    proj = world @ axis
+    proj = smallmath.rows_dot(world, axis)
     return float(proj.max() - proj.min())
 
 
@@ -70,5 +70,5 @@ def half_extent_along(view: SimView, i: int, direction: np.ndarray) -> float:
     """How far object `i` reaches from its centre along the horizontal unit vector `direction` (m)."""
     points = np.concatenate([view.scene._geom_points(g) for g in view.scene.obj_geoms[i]])
     mat = view.data.xmat[view.scene.obj_bodies[i]].reshape(3, 3)
-    world = points @ mat.T
-    return float(np.max(world[:, :2] @ np.asarray(direction)))
+    world = smallmath.rotate_rows(points, mat)
+    return float(np.max(smallmath.rows_dot(world[:, :2], direction)))

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from csot_bench.experts.motion import CLOSED, OPEN, ee_yaw, grasp_yaw, half_extent_along, servo, wrap
+from csot_bench.sim import smallmath
 from csot_bench.sim.state import SimView
 from csot_bench.tasks.base import REFERENCE, TARGET, relation_goal
 
@@ -60,9 +61,13 @@ class PickPlaceExpert(Expert):
         if self.phase == 0:  # plan the grasp once
             self.yaw = grasp_yaw(view, TARGET)
             self.offset_z = view.pos(TARGET)[2] - self.grasp_height(view)
+            tops = [view.top(i) for i in range(len(episode.objects)) if i != TARGET]
+            self.clear_z = max(tops, default=0.0) + FINGER_CLEARANCE + 0.02  # fly over the others (a receptacle)
             self.next_phase()
         if self.phase == 1:  # above the target, open
             goal = target + self.jitter * [1, 1, 0] + [0, 0, view.half_height[TARGET] + 0.06]
+            if np.hypot(*(view.ee_pos()[:2] - target[:2])) > 0.04:
+                goal[2] = max(goal[2], self.clear_z)
             action, err = servo(view, goal, self.yaw, OPEN, self.speed)
             if err < 0.012 or self.timer > 40:
                 self.next_phase()
@@ -152,7 +157,8 @@ class StackExpert(PickPlaceExpert):
 class PlaceBesideExpert(PickPlaceExpert):
     def place_point(self, view: SimView, episode):
         if not hasattr(self, "_goal"):
-            self._goal = relation_goal(view, episode.relation, gap=float(self.rng.uniform(0.02, 0.04)))
+            gap = float(self.rng.uniform(0.02, 0.04))
+            self._goal = relation_goal(view, episode.relation, gap=gap, episode=episode)
         return self._goal, 0.0
 
 
@@ -186,14 +192,15 @@ class PushExpert(Expert):
 
     def _act(self, view: SimView, episode) -> np.ndarray:
         if not hasattr(self, "goal"):
-            self.goal = relation_goal(view, episode.relation, gap=float(self.rng.uniform(0.025, 0.035)))
+            gap = float(self.rng.uniform(0.025, 0.035))
+            self.goal = relation_goal(view, episode.relation, gap=gap, episode=episode)
             self.push_z = FINGER_CLEARANCE + 0.004
             self.line = self.goal - view.pos(TARGET)[:2]
-            self.line /= max(float(np.linalg.norm(self.line)), 1e-6)
+            self.line /= max(smallmath.norm(self.line), 1e-6)
             self.replans = 0
         obj = view.pos(TARGET)[:2]
         to_goal = self.goal - obj
-        direction = to_goal / max(float(np.linalg.norm(to_goal)), 1e-6)
+        direction = to_goal / max(smallmath.norm(to_goal), 1e-6)
         yaw = float(np.arctan2(self.line[1], self.line[0])) + np.pi / 2
         yaw = min((yaw, yaw + np.pi), key=lambda c: abs(wrap(c - ee_yaw(view))))  # the hand is symmetric
         behind = obj - self.line * (half_extent_along(view, TARGET, -self.line) + 0.05)
@@ -208,8 +215,8 @@ class PushExpert(Expert):
                 self.next_phase()
             return action
         if self.phase == 2:  # push along the line, aiming through the object's centre at the goal
-            remaining = float(to_goal @ self.line)
-            lateral = abs(float(to_goal @ np.array([-self.line[1], self.line[0]])))
+            remaining = smallmath.dot(to_goal, self.line)
+            lateral = abs(smallmath.dot(to_goal, [-self.line[1], self.line[0]]))
             if remaining < 0.004 or self.timer > 100:
                 self.next_phase()
             elif lateral > 0.02 and remaining > 0.02 and self.replans < 2:  # drifted off the line: line up again

@@ -166,7 +166,7 @@ class ExternalSceneEnv(CSOTEnv):
             )
         native.handles.apply(episode.scene, native.data)
         mujoco.mj_forward(native.model, native.data)
-        self.native, self.episode, self._t = native, episode, 0
+        self.native, self.episode, self._t, self._ended = native, episode, 0, False
         self._episode_json, self._factors = episode.to_json(), episode.factors()
         return self._observation(), self._info(False)
 
@@ -184,6 +184,7 @@ class ExternalSceneEnv(CSOTEnv):
         success = bool(self._native_step(self.native, np.clip(action, -1.0, 1.0).astype(np.float32)))
         self._t += 1
         truncated = self._t >= self.episode.max_steps and not success
+        self._ended = success or truncated
         return self._observation(), float(success), success, truncated, self._info(success)
 
     # --- observations ----------------------------------------------------------------------------------------

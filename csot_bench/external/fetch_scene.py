@@ -137,6 +137,19 @@ class FetchSceneEnv(ExternalSceneEnv):
         env._np_random = np.random.Generator(np.random.PCG64(native_seed))
         self._native_obs, _ = env.reset()
 
+    _OBS_KEYS = ("observation", "achieved_goal", "desired_goal")
+
+    def _extra_state(self) -> np.ndarray:
+        """The native observation: observation, achieved goal and desired goal, concatenated."""
+        return np.concatenate([np.asarray(self._native_obs[k], dtype=np.float64).ravel() for k in self._OBS_KEYS])
+
+    def _set_extra_state(self, extra: np.ndarray) -> None:
+        at, obs = 0, {}
+        for k in self._OBS_KEYS:
+            n = np.asarray(self._native_obs[k]).size
+            obs[k], at = extra[at : at + n].copy(), at + n
+        self._native_obs = obs
+
     def _native_step(self, native: NativeTask, action: np.ndarray) -> bool:
         self._native_obs, _, _, _, info = native.env.step(action)
         return bool(info["is_success"] > 0)

@@ -180,6 +180,26 @@ class MetaWorldSceneEnv(ExternalSceneEnv):
         env = self.native.env
         env.curr_path_length, env._prev_obs, env._last_stable_obs = snap["curr_path_length"], snap["prev_obs"], snap["last_stable_obs"]
 
+    def _extra_state(self) -> np.ndarray:
+        """The native step count, the frame-stacked previous observation, the current observation and the last
+        stable one (a flag, then its values or zeros)."""
+        env = self.native.env
+        last = env._last_stable_obs
+        has_last = last is not None
+        last = np.asarray(last, dtype=np.float64) if has_last else np.zeros(len(self._native_obs))
+        return np.concatenate(
+            [[float(env.curr_path_length)], env._prev_obs, self._native_obs, [float(has_last)], last]
+        ).astype(np.float64)
+
+    def _set_extra_state(self, extra: np.ndarray) -> None:
+        env = self.native.env
+        n_prev, n_obs = len(env._prev_obs), len(self._native_obs)
+        env.curr_path_length = int(extra[0])
+        env._prev_obs = extra[1 : 1 + n_prev].copy()
+        self._native_obs = extra[1 + n_prev : 1 + n_prev + n_obs].copy()
+        rest = extra[1 + n_prev + n_obs :]
+        env._last_stable_obs = rest[1:].copy() if rest[0] else None
+
     def _native_step(self, native: NativeTask, action: np.ndarray) -> bool:
         self._native_obs, _, _, _, info = native.env.step(action)
         return bool(info["success"] > 0)

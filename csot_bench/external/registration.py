@@ -20,6 +20,9 @@ EXTERNAL_LIST_DIR = os.path.join(os.path.dirname(__file__), "lists", EXTERNAL_LI
 """Folder of the external suites' lists: one JSON file per (suite, split, level) and their MANIFEST.json."""
 EXTERNAL_LIST_SEED = 20261207
 """Seed of the external suites' episode lists (with the suite's position among them)."""
+MIN_LIST_EPISODES = 100
+"""Fewest episodes of each external list: a suite whose per-task size gives fewer draws ceil(100 / number of
+tasks) of each task (a 95% Wilson interval of at most +-10 points at 50% success per list)."""
 NATIVE_ACTION_DIM = 4
 """Native action size of both external suites (end-effector displacement x, y, z + gripper)."""
 
@@ -51,7 +54,7 @@ _EXTERNAL = (
     ),
     ("fetch-scene", "CSOT/Fetch-Scene-v0", "csot_bench.external.fetch_scene:FetchSceneEnv", 100, 10, "Fetch Scene"),
 )
-"""(name, env id, entry point, longest task horizon, episodes per task in a list, title) of each external suite;
+"""(name, env id, entry point, longest task horizon, fewest episodes per task in a list, title) of each external suite;
 the position seeds its lists, so it is fixed."""
 
 for _index, (_name, _env_id, _entry_point, _max_steps, _per_task, _title) in enumerate(_EXTERNAL):
@@ -66,6 +69,7 @@ for _index, (_name, _env_id, _entry_point, _max_steps, _per_task, _title) in enu
             store=_LISTS,
             list_seed=(EXTERNAL_LIST_SEED, _index),
             episodes_per_task=_per_task,
+            min_list_episodes=MIN_LIST_EPISODES,
             collector="csot_bench.external.collect:ExternalDemoCollector",
             action_dim=NATIVE_ACTION_DIM,
             title=_title,

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from csot_bench.factors import pools
-from csot_bench.sim import geometry
+from csot_bench.sim import geometry, smallmath
 from csot_bench.sim.assets import TEXTURE_SIZE, texture_rgb
 from csot_bench.sim.shapes import add_shape, footprint
 
@@ -153,7 +153,7 @@ def place_distractors(rng: np.random.Generator, chosen: list[tuple[str, str]], r
             xy = np.array([rng.uniform(*region[0]), rng.uniform(*region[1])])
             if len(keep_out) and np.min(np.linalg.norm(keep_out - xy, axis=1)) < clearance + r:
                 continue
-            if any(np.linalg.norm(p - xy) < r + q + 0.03 for p, q in placed):
+            if any(smallmath.norm(p - xy) < r + q + 0.03 for p, q in placed):
                 continue
             placed.append((xy, r))
             out.append(DistractorSpec(category, color, tuple(pools.DISTRACTOR_RGB[color]), (float(xy[0]), float(xy[1])), yaw))
@@ -242,7 +242,7 @@ class SceneHandles:
         for g in geoms:
             half = m.geom_aabb[g, 3:]
             corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * half + m.geom_aabb[g, :3]
-            lows.append((corners @ geometry.mat_from_quat(m.geom_quat[g]).T + m.geom_pos[g])[:, 2].min())
+            lows.append((smallmath.rotate_rows(corners, geometry.mat_from_quat(m.geom_quat[g])) + m.geom_pos[g])[:, 2].min())
         return -float(min(lows))
 
     def set_wrist_camera(self, data: mujoco.MjData) -> None:
@@ -252,7 +252,7 @@ class SceneHandles:
         hand_pos, hand_rot = data.xpos[body], data.xmat[body].reshape(3, 3)
         eye = hand_pos + np.asarray(lay.wrist_eye)
         world_quat = geometry.look_at_quat(eye, hand_pos + np.asarray(lay.wrist_target))
-        m.cam_pos[self.wrist] = hand_rot.T @ (eye - hand_pos)
+        m.cam_pos[self.wrist] = smallmath.matvec(hand_rot.T, eye - hand_pos)
         m.cam_quat[self.wrist] = geometry.quat_mul(geometry.quat_conj(geometry.quat_from_mat(hand_rot)), world_quat)
 
     def park_distractors(self, data: mujoco.MjData) -> None:

@@ -3,7 +3,17 @@
 Semantic checks: success equals successes / episodes; successes <= episodes; the interval contains the rate
 and equals the Wilson 95% interval; the episode-list version and every checksum equal this package's lists;
 every (suite, split, level) result has its list's checksum; episode counts equal the lists' lengths (or the
-configured first-N); per-(suite, split) rows and the total add up from the per-level rows.
+configured first-N); per-(suite, split) rows and the total add up from the per-level rows; the config's
+`list_checksums` equal `episode_lists.checksums` and its `checkpoint_hash` the top-level one.
+
+Provenance checks: the agent's name agrees across `agent`, `config.agent` and the run's access record
+(`agent_access`, written by the harness when the run started: the observation keys it handed the agent, masks or
+not, state or not); its record is self-consistent (its keys are what the harness hands an agent of that
+`privileged` and `obs_mode`); `privileged` and `version` equal what the record implies; a registered agent's
+declared `privileged` (a built-in's class attribute, or a plugin entry's `privileged` where it has one) equals the
+record's. Finally the `digest` must be the sha256 of the canonical JSON of (config, episode_lists, results,
+splits, total, agent_access): a digest detects a hand edit of any of them, it does not authenticate the file;
+whoever edits the numbers and recomputes the digest (the function is public) forges a consistent submission.
 """
 
 from __future__ import annotations
@@ -15,6 +25,7 @@ import jsonschema
 
 from csot_bench.episodes.lists import EPISODE_LIST_VERSION, list_checksum, list_name, load_list
 from csot_bench.eval.stats import wilson
+from csot_bench.eval.submit import access_record, implied_privileged, submission_digest
 from csot_bench.leaderboard.paths import schema_path
 from csot_bench.suites import suite_names
 
@@ -50,6 +61,62 @@ def _sum(cells: list[dict[str, Any]]) -> tuple[int, int]:
     return sum(c["successes"] for c in cells), sum(c["episodes"] for c in cells)
 
 
+def registered_privileged(name: str) -> bool | None:
+    """The declared `privileged` of registered agent `name`: a built-in's (made without weights), a plugin entry's
+    `privileged` attribute where it declares one; None if unregistered or not knowable without its weights."""
+    from csot_bench.agents import registry
+
+    if name in registry.BUILTINS:
+        return bool(getattr(registry.make_agent(name), "privileged", False))
+    try:
+        agents, _ = registry._all_agents()
+    except Exception:  # a broken plugin environment must not decide a submission's validity
+        return None
+    declared = getattr(agents.get(name), "privileged", None)
+    return None if declared is None else bool(declared)
+
+
+def access_check(sub: dict[str, Any]) -> None:
+    """Raise SubmissionError if the agent's name, version or `privileged` disagree with the run's access record."""
+    acc = sub["agent_access"]
+    names = {"agent": sub["agent"], "config.agent": sub["config"]["agent"], "agent_access.name": acc["name"]}
+    if len(set(names.values())) != 1:
+        raise SubmissionError(
+            "agent name disagrees: " + ", ".join(f"{k} {v!r}" for k, v in names.items()) + " (renamed agent)"
+        )
+    expected = access_record(acc["name"], acc["version"], acc["privileged"], acc["obs_mode"], sub["config"]["cameras"])
+    for key in ("obs_keys", "masks", "state", "simulator"):
+        if acc[key] != expected[key]:
+            raise SubmissionError(
+                f"agent_access: {key} {acc[key]!r} is not what the harness hands an agent with privileged "
+                f"{acc['privileged']} and obs_mode {acc['obs_mode']!r} ({expected[key]!r})"
+            )
+    implied = implied_privileged(acc)
+    if sub["privileged"] != implied:
+        raise SubmissionError(
+            f"privileged is {str(sub['privileged']).lower()}, but the run's access record (privileged "
+            f"{str(acc['privileged']).lower()}, masks {str(acc['masks']).lower()}, state "
+            f"{str(acc['state']).lower()}) implies {str(implied).lower()}"
+        )
+    if sub["version"] != acc["version"]:
+        raise SubmissionError(f"version {sub['version']!r} disagrees with the access record's {acc['version']!r}")
+    declared = registered_privileged(sub["agent"])
+    if declared is not None and declared != acc["privileged"]:
+        raise SubmissionError(
+            f"agent {sub['agent']!r} is registered with privileged {str(declared).lower()}, but the access record "
+            f"says {str(acc['privileged']).lower()}"
+        )
+
+
+def digest_check(sub: dict[str, Any]) -> None:
+    digest = submission_digest(sub)
+    if sub["digest"] != digest:
+        raise SubmissionError(
+            f"digest {sub['digest'][:12]}... is not the sha256 of its config, episode_lists, results, splits, total "
+            f"and agent_access ({digest[:12]}...): the file was edited after csot-eval wrote it"
+        )
+
+
 def semantic_check(sub: dict[str, Any]) -> None:
     """Raise SubmissionError naming the first problem of a schema-valid submission."""
     lists = sub["episode_lists"]
@@ -70,6 +137,12 @@ def semantic_check(sub: dict[str, Any]) -> None:
                 f"episode_lists: checksum of {name} is {digest[:12]}..., the benchmark's is "
                 f"{expected[:12]}... (scored on other episodes)"
             )
+    if sub["config"].get("list_checksums") != lists["checksums"]:
+        mine, theirs = sub["config"].get("list_checksums") or {}, lists["checksums"]
+        differ = sorted(k for k in set(mine) | set(theirs) if mine.get(k) != theirs.get(k))
+        raise SubmissionError(f"config.list_checksums disagree with episode_lists.checksums for {differ}")
+    if sub["config"].get("checkpoint_hash", sub["checkpoint_hash"]) != sub["checkpoint_hash"]:
+        raise SubmissionError("checkpoint_hash disagrees with config.checkpoint_hash")
     per_split: dict[tuple[str, str], list] = {}
     first_n = sub["config"].get("episodes")
     seen = set()
@@ -125,6 +198,8 @@ def validate_submission(sub: Any) -> None:
         path = "/".join(str(p) for p in e.absolute_path) or "(top level)"
         raise SubmissionError(f"schema: at {path}: {e.message}")
     semantic_check(sub)
+    access_check(sub)
+    digest_check(sub)
 
 
 def validate_file(path: str) -> dict[str, Any]:

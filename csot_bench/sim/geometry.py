@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from csot_bench.sim import smallmath
+
 
 def quat_from_mat(mat: np.ndarray) -> np.ndarray:
     """Unit quaternion (w, x, y, z) of a 3x3 rotation matrix."""
@@ -24,7 +26,7 @@ def mat_from_quat(quat: np.ndarray) -> np.ndarray:
 
 def quat_from_rotvec(rotvec: np.ndarray) -> np.ndarray:
     """Quaternion (w, x, y, z) of an axis-angle vector (rad)."""
-    angle = float(np.linalg.norm(rotvec))
+    angle = smallmath.norm(rotvec)
     if angle < 1e-12:
         return np.array([1.0, 0.0, 0.0, 0.0])
     axis = np.asarray(rotvec) / angle
@@ -36,7 +38,7 @@ def rotvec_from_quat(quat: np.ndarray) -> np.ndarray:
     q = np.asarray(quat, dtype=np.float64)
     if q[0] < 0:
         q = -q
-    sin_half = np.linalg.norm(q[1:])
+    sin_half = smallmath.norm(q[1:])
     if sin_half < 1e-12:
         return np.zeros(3)
     angle = 2.0 * np.arctan2(sin_half, q[0])
@@ -71,9 +73,9 @@ def spherical_offset(azimuth_deg: float, elevation_deg: float, distance: float) 
 def look_at_quat(eye: np.ndarray, target: np.ndarray, up: np.ndarray = (0.0, 0.0, 1.0)) -> np.ndarray:
     """MuJoCo camera quaternion at `eye` looking at `target` (MuJoCo cameras look along their -z, y up)."""
     forward = np.asarray(target, dtype=np.float64) - np.asarray(eye, dtype=np.float64)
-    forward /= np.linalg.norm(forward)
+    forward /= smallmath.norm(forward)
     right = np.cross(forward, up)
-    right /= np.linalg.norm(right)
+    right /= smallmath.norm(right)
     cam_up = np.cross(right, forward)
     return quat_from_mat(np.stack([right, cam_up, -forward], axis=1))
 

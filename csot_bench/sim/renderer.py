@@ -5,11 +5,17 @@ robosuite's contexts, when garbage-collected under hard resets, silently corrupt
 context that is destroyed leaves no context current in the thread). Here one GL context lives as long as the env,
 is made current before every frame, and each model gets its own MjrContext, freed explicitly when the model is
 dropped. Shadows, reflections and the skybox are off: on llvmpipe they cost most of a frame.
+
+A process forked after EGL was initialised (any rendering in the parent, even by an env closed since) inherits
+an EGL display whose driver threads did not survive the fork: its first frame would wait for them forever.
+Rendering in such a child raises a RuntimeError instead, naming the fix (start the workers with "spawn").
 """
 
 from __future__ import annotations
 
 import atexit
+import os
+import sys
 import weakref
 
 import mujoco
@@ -25,6 +31,39 @@ def _close_all() -> None:
         renderer.close()
 
 
+_EGL_INHERITED = False
+"""True in a process forked from one that had initialised EGL (there, rendering would hang)."""
+
+FORKED_AFTER_EGL_MESSAGE = (
+    "this process was forked from one that had already rendered with EGL, and EGL does not survive a fork "
+    "(with Mesa, rendering here would hang forever). Start the worker processes with the 'spawn' context instead: "
+    'gym.make_vec(..., vectorization_mode="async", vector_kwargs={"context": "spawn"}), '
+    'gymnasium.vector.AsyncVectorEnv(env_fns, context="spawn"), or '
+    'multiprocessing.get_context("spawn") for a pool'
+)
+
+
+def _egl_initialised() -> bool:
+    """Whether mujoco's EGL display exists in this process (created by the first GL context)."""
+    egl = sys.modules.get("mujoco.egl")
+    return _EGL_INHERITED or (egl is not None and getattr(egl, "EGL_DISPLAY", None) is not None)
+
+
+def _after_fork_in_child() -> None:
+    global _EGL_INHERITED
+    _EGL_INHERITED = _egl_initialised()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork_in_child)
+
+
+def check_render_allowed() -> None:
+    """Raise RuntimeError if rendering in this process would hang (forked after EGL was initialised)."""
+    if _EGL_INHERITED:
+        raise RuntimeError(FORKED_AFTER_EGL_MESSAGE)
+
+
 _RENDER_FLAGS_OFF = (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION, mujoco.mjtRndFlag.mjRND_SKYBOX)
 
 
@@ -34,6 +73,7 @@ class Renderer:
     def __init__(self, width: int, height: int, max_geom: int = 400):
         self.width, self.height = width, height
         global _ATEXIT_REGISTERED
+        check_render_allowed()
         self._gl = mujoco.GLContext(width, height)
         self._gl.make_current()
         if not _ATEXIT_REGISTERED:
@@ -54,6 +94,7 @@ class Renderer:
 
     def bind(self, model: mujoco.MjModel) -> None:
         """Render `model` from now on (creates its GL resources on first use)."""
+        check_render_allowed()
         self._gl.make_current()
         if id(model) not in self._contexts:
             if model.vis.global_.offwidth < self.width or model.vis.global_.offheight < self.height:
@@ -85,6 +126,7 @@ class Renderer:
         model = self._model
         if model is None:
             raise RuntimeError("Renderer.render called before bind(model)")
+        check_render_allowed()
         self._gl.make_current()
         context, scene = self._contexts[id(model)]
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, context)  # each context has its own framebuffer
@@ -133,6 +175,10 @@ class Renderer:
     def close(self) -> None:
         """Free every GL resource (idempotent)."""
         if self._gl is None:
+            return
+        if _EGL_INHERITED:  # a copy forked from the owner: its GL calls could hang; the owner frees the resources
+            self._contexts.clear()
+            self._gl = self._model = None
             return
         self._gl.make_current()
         for context, _ in self._contexts.values():

@@ -11,7 +11,7 @@ import numpy as np
 
 from csot_bench import labels
 from csot_bench.factors import pools
-from csot_bench.sim import geometry, robot
+from csot_bench.sim import geometry, robot, smallmath
 from csot_bench.sim.assets import TEXTURE_SIZE, texture_rgb
 from csot_bench.sim.shapes import add_shape
 from csot_bench.spec import EpisodeSpec
@@ -100,6 +100,7 @@ class SceneModel:
         )
         for geom in (world.geoms[0], world.geoms[1], world.geoms[2], world.geoms[4]):
             geom.contype = geom.conaffinity = 0
+        world.geoms[0].conaffinity = robot.WORLD_CONTYPE  # the floor holds objects that leave the table, not the robot
         world.add_light(
             name="key",
             directional=True,
@@ -107,7 +108,7 @@ class SceneModel:
             pos=[0, 0, 2],
             dir=[0, 0, -1],
             diffuse=[0.7] * 3,
-            specular=[0.1] * 3,
+            specular=[0.5] * 3,  # strong enough for the objects' materials to show (pools.MATERIALS)
         )
         world.add_camera(name="agentview", pos=[1, 0, 0.6], fovy=CAMERA_FOVY)
         world.add_camera(
@@ -202,7 +203,7 @@ class SceneModel:
             center, half = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
             signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
             local = center + signs * half
-        return local @ geometry.mat_from_quat(m.geom_quat[g]).T + m.geom_pos[g]
+        return smallmath.rotate_rows(local, geometry.mat_from_quat(m.geom_quat[g])) + m.geom_pos[g]
 
     def apply(self, episode: EpisodeSpec, data: mujoco.MjData) -> None:
         """Reset `data` and set every in-place factor of `episode` (the model's build key must match)."""
@@ -217,9 +218,9 @@ class SceneModel:
             data.qpos[adr : adr + 3] = [obj.xy[0], obj.xy[1], self.rest_height[i] + 0.0005]
             data.qpos[adr + 3 : adr + 7] = geometry.yaw_quat(obj.yaw)
             mat = self.obj_mats[i]
-            spec_shine = pools.MATERIALS[obj.material]
-            m.mat_rgba[mat] = [*obj.rgb, 1.0]
-            m.mat_specular[mat], m.mat_shininess[mat] = spec_shine
+            specular, shininess, albedo = pools.MATERIALS[obj.material]
+            m.mat_rgba[mat] = [*(albedo * np.asarray(obj.rgb)), 1.0]
+            m.mat_specular[mat], m.mat_shininess[mat] = specular, shininess
         scene = episode.scene
         for surface, texture in (
             ("table", scene.table_texture),

@@ -1,7 +1,8 @@
 """Geometry of object categories, distractors and receptacles, added to an MjSpec body.
 
-Primitive shapes become MuJoCo primitives; `prism<N>` shapes are convex N-gon prism meshes made here; `mesh:<stem>`
-uses robosuite's object meshes (collision STL). Receptacles are composed of boxes (plate, tray, bin, basket).
+Primitive shapes become MuJoCo primitives; `prism<N>` and `pyramid<N>` shapes are convex N-gon prism and pyramid
+meshes made here, `bar3` a triangular prism lying on a side face; `mesh:<stem>` uses robosuite's object meshes
+(collision STL). Receptacles are composed of boxes and cylinders (plate, tray, bin, basket, board).
 """
 
 from __future__ import annotations
@@ -29,6 +30,19 @@ def _prism_vertices(sides: int, radius: float, half_height: float) -> list[float
     return [float(c) for v in verts for c in v]
 
 
+def _bar_vertices(radius: float, half_length: float) -> list[float]:
+    """An equilateral triangle in the (y, z) plane, flat side down, extruded along x."""
+    angles = np.pi / 2 + np.arange(3) * 2 * np.pi / 3
+    verts = [(x, radius * np.cos(a), radius * np.sin(a)) for x in (-half_length, half_length) for a in angles]
+    return [float(c) for v in verts for c in v]
+
+
+def _pyramid_vertices(sides: int, radius: float, half_height: float) -> list[float]:
+    angles = np.arange(sides) * 2 * np.pi / sides + np.pi / sides
+    verts = [(radius * np.cos(a), radius * np.sin(a), -half_height) for a in angles] + [(0.0, 0.0, half_height)]
+    return [float(c) for v in verts for c in v]
+
+
 def _geom(body: mujoco.MjsBody, material: str, **kw) -> mujoco.MjsGeom:
     geom = body.add_geom(**kw)
     geom.material = material
@@ -53,10 +67,15 @@ def add_shape(spec: mujoco.MjSpec, body: mujoco.MjsBody, shape: str, size: tuple
         geoms = [_geom(body, material, type=G.mjGEOM_SPHERE, size=[s[0], 0, 0])]
     elif shape == "ellipsoid":
         geoms = [_geom(body, material, type=G.mjGEOM_ELLIPSOID, size=s)]
-    elif shape.startswith("prism"):
-        sides = int(shape[len("prism"):])
+    elif shape.startswith(("prism", "pyramid")) or shape == "bar3":
         name = f"{body.name}_{shape}"
-        spec.add_mesh(name=name, uservert=_prism_vertices(sides, s[0], s[1]))
+        if shape == "bar3":
+            verts = _bar_vertices(s[0], s[1])
+        elif shape.startswith("prism"):
+            verts = _prism_vertices(int(shape[len("prism"):]), s[0], s[1])
+        else:
+            verts = _pyramid_vertices(int(shape[len("pyramid"):]), s[0], s[1])
+        spec.add_mesh(name=name, uservert=verts)
         geoms = [_geom(body, material, type=G.mjGEOM_MESH, meshname=name)]
     elif shape.startswith("mesh:"):
         stem = shape[len("mesh:"):]
@@ -94,6 +113,8 @@ def _add_receptacle(spec, body, shape, s, material):
         name = f"{body.name}_hexplate"
         spec.add_mesh(name=name, uservert=_prism_vertices(6, s[0], s[1]))
         return [_geom(body, material, type=G.mjGEOM_MESH, meshname=name, pos=[0, 0, s[1]])]
+    if shape == "board":
+        return [_geom(body, material, type=G.mjGEOM_BOX, size=[s[0], s[1], s[2]], pos=[0, 0, s[2]])]
     if shape == "tray":
         base = _geom(body, material, type=G.mjGEOM_BOX, size=[s[0], s[1], 0.005], pos=[0, 0, 0.005])
         return [base] + _walls(body, material, s[0], s[1], 0.005 + s[2])
@@ -126,12 +147,14 @@ def _stl_half_extents(stem: str) -> tuple[float, float, float]:
 def footprint(shape: str, size: tuple[float, ...], scale: float) -> float:
     """Radius (m) of the shape's footprint on the table about its centre, at any yaw (used to space objects)."""
     s = [float(v) * scale for v in size]
-    if shape in ("box", "tray", "bin"):
+    if shape in ("box", "tray", "bin", "board"):
         return float(np.hypot(s[0], s[1]))
     if shape == "ellipsoid":
         return max(s[0], s[1])
     if shape == "capsule":
         return s[0] + s[1]
+    if shape == "bar3":
+        return float(np.hypot(s[1], s[0] * np.sqrt(3) / 2))
     if shape.startswith("mesh:"):
         hx, hy, _ = _stl_half_extents(shape[len("mesh:"):])
         return float(np.hypot(hx, hy) * s[0])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from csot_bench.sim import geometry, robot
+from csot_bench.sim import geometry, robot, smallmath
 from csot_bench.sim.scene import SceneModel
 
 TABLE, FINGER1, FINGER2, HAND = -1, -2, -3, -4
@@ -44,12 +44,43 @@ class SimView:
         pairs = self._contact_entities()
         return bool(np.any(((pairs[:, 0] == a) & (pairs[:, 1] == b)) | ((pairs[:, 0] == b) & (pairs[:, 1] == a))))
 
+    def touching_only(self, i: int, allowed) -> bool:
+        """Whether everything object `i` touches is in `allowed` (object indices, TABLE, FINGER1, FINGER2, HAND); an
+        arm link is never in it. True when it touches nothing."""
+        a = i + 1
+        pairs = self._contact_entities()
+        mine = pairs[(pairs[:, 0] == a) | (pairs[:, 1] == a)]
+        others = np.where(mine[:, 0] == a, mine[:, 1], mine[:, 0])
+        codes = {j + 1 if j >= 0 else j for j in allowed}
+        return all(int(o) in codes for o in others)
+
     def touching_gripper(self, i: int) -> bool:
         return any(self.touching(i, part) for part in (FINGER1, FINGER2, HAND))
 
     def grasped(self, i: int) -> bool:
         """Both fingers touch object `i`."""
         return self.touching(i, FINGER1) and self.touching(i, FINGER2)
+
+    def pinched(self, i: int, max_angle: float = np.deg2rad(45.0)) -> bool:
+        """Object `i` is held between the fingers: each finger touches it with a contact whose normal is within
+        `max_angle` of the fingers' closing axis (it presses on the finger's inner face, not rests on its top or
+        side), and its centre lies between the two fingers along that axis."""
+        c1 = self.data.geom_xpos[self.scene.finger_geoms[1]].mean(0)
+        c2 = self.data.geom_xpos[self.scene.finger_geoms[2]].mean(0)
+        axis = c2 - c1
+        width = float(np.sqrt((axis * axis).sum()))
+        if width < 1e-6:
+            return False
+        axis = axis / width
+        between = float(((self.pos(i) - c1) * axis).sum())
+        if not 0.0 < between < width:
+            return False
+        n = self.data.ncon
+        entities = self._contact_entities()
+        normals = self.data.contact.frame[:n, :3]
+        along = np.abs((normals * axis).sum(1)) >= np.cos(max_angle)
+        mine = (entities[:, 0] == i + 1) | (entities[:, 1] == i + 1)
+        return all(bool(np.any(mine & along & ((entities == f).any(1)))) for f in (FINGER1, FINGER2))
 
     def pos(self, i: int) -> np.ndarray:
         return self.data.xpos[self.scene.obj_bodies[i]]
@@ -68,7 +99,7 @@ class SimView:
         """(linear m/s, angular rad/s) speed of object `i`."""
         adr = self.scene.obj_dof[i]
         qvel = self.data.qvel[adr : adr + 6]
-        return float(np.linalg.norm(qvel[:3])), float(np.linalg.norm(qvel[3:]))
+        return smallmath.norm(qvel[:3]), smallmath.norm(qvel[3:])
 
     def settled(self, i: int, lin: float = 0.03, ang: float = 0.5) -> bool:
         v, w = self.speed(i)
@@ -86,7 +117,7 @@ class SimView:
     def ee_speed(self) -> float:
         vel = np.zeros(6)
         mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self.scene.grip_site, vel, 0)
-        return float(np.linalg.norm(vel[3:]))
+        return smallmath.norm(vel[3:])
 
     def gripper_width(self) -> float:
         q = self.data.qpos[self.scene.finger_qpos]

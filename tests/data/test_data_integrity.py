@@ -72,8 +72,8 @@ def test_corrupt_frame_is_caught_when_read(small_dataset, tmp_path, capsys):
             reader.get_window(2, 0, 1, 1)
         with pytest.raises(DemoFileError, match="demo demo_2"):
             reader.verify()
-    assert data_main(["info", bad, "--verify"]) == 2
-    assert "demo demo_2" in capsys.readouterr().err
+    assert data_main(["info", bad, "--verify"]) == 1
+    assert "demo_2, obs/wrist_rgb: checksum mismatch" in capsys.readouterr().out
 
 
 def test_missing_dataset_is_malformed(small_dataset, tmp_path):

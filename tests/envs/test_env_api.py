@@ -133,11 +133,12 @@ def test_physics_instability_ends_the_episode_with_a_flag():
     env.reset(seed=0)
     env.step(np.zeros(7))
     env.data.qvel[env.scene.obj_dof[0]] = 1e12  # blow the target object up
-    good = env.get_state()
+    physics = env.state_layout()["physics"]
+    good = env.get_state()[physics]
     obs, reward, terminated, truncated, info = env.step(np.zeros(7))
     assert truncated and not terminated and info["physics_unstable"]
     assert np.isfinite(obs).all()
-    assert np.array_equal(env.get_state(), good), "the last valid state is kept, not MuJoCo's automatic reset"
+    assert np.array_equal(env.get_state()[physics], good), "the last valid state is kept, not MuJoCo's automatic reset"
     ok = gym.make("CSOT/Scene-v0", obs_mode="state").unwrapped
     ok.reset(seed=0)
     assert "physics_unstable" not in ok.step(np.zeros(7))[4]

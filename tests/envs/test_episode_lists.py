@@ -6,7 +6,6 @@ import json
 import numpy as np
 import pytest
 
-from csot_bench.envs.registration import EPISODES_PER_TASK
 from csot_bench.episodes import lists
 from csot_bench.spec import EpisodeSpec
 from csot_bench.suites import get_suite
@@ -20,7 +19,7 @@ def test_list_matches_manifest_and_sampler(suite, split, level):
     assert lists.checksum(lists.draw_list(suite, split, level)) == lists.list_checksum(suite, split, level)
     counts = collections.Counter(e.task for e in episodes)
     assert set(counts) == set(get_suite(suite).tasks(split, max(level, 1)))
-    assert set(counts.values()) == {EPISODES_PER_TASK}
+    assert set(counts.values()) == {get_suite(suite).list_episodes_per_task(split, level)}
     assert all(e.suite == suite and e.split == split and e.level == level for e in episodes)
 
 

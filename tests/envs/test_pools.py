@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from csot_bench.episodes.sampler import sample_episode
+from csot_bench.episodes.sampler import in_placement, sample_episode
 from csot_bench.factors import pools
 from csot_bench.suites import suite_names
 
@@ -49,7 +49,7 @@ def _within(value, bands):
 def test_scene_test_split_draws_only_held_out_scene_values(level):
     train = _draw("scene", "train", level)
     test = _draw("scene", "test", level)
-    for surface in ("table", "floor", "wall"):
+    for surface in ("table", "wall"):  # the floor is out of view: fixed, not a factor
         seen = {getattr(e.scene, f"{surface}_texture") for e in train}
         held = {getattr(e.scene, f"{surface}_texture") for e in test}
         assert seen <= set(pools.TEXTURES[surface]["train"]) and held <= set(pools.TEXTURES[surface]["test"])
@@ -66,17 +66,15 @@ def test_scene_test_split_draws_only_held_out_scene_values(level):
 @pytest.mark.parametrize("level", pools.LEVELS)
 def test_object_test_split_draws_only_held_out_object_values(level):
     test = _draw("object", "test", level)
-    (xlo, xhi), (ylo, yhi) = pools.PLACEMENT_REGIONS[level]
     for e in test:
         target = e.objects[0]
         assert target.category in pools.OBJECTS["test"] and target.color in pools.COLOR_POOLS["test"]
         assert target.material in pools.MATERIAL_POOLS["test"] and _within(target.scale, pools.SCALE_RANGES[level])
-        assert xlo <= target.xy[0] <= xhi and ylo <= target.xy[1] <= yhi
-    (xlo, xhi), (ylo, yhi) = pools.PLACEMENT_REGIONS["train"]
+        assert all(in_placement(o.xy, level) for o in e.objects)
     for e in _draw("object", "train", level):
         target = e.objects[0]
         assert target.category in pools.OBJECTS["train"] and _within(target.scale, pools.SCALE_RANGES["train"])
-        assert xlo <= target.xy[0] <= xhi and ylo <= target.xy[1] <= yhi
+        assert all(in_placement(o.xy, None) for o in e.objects)
 
 
 def test_no_train_split_ever_draws_a_held_out_task_combination():

@@ -49,7 +49,7 @@ def _settle(env, steps=12):
 
 def _holds_now(env):
     env.view.invalidate()
-    return env._task.success(env.view, env.episode.relation, env._upright)
+    return env._task.success(env.view, env.episode.relation, env._upright, env._log)
 
 
 def test_place_on_placed_and_settled_succeeds():

@@ -139,10 +139,13 @@ def test_pickle_mid_episode_continues_identically(env_id):
     import pickle
 
     env = gym.make(env_id, split="test", level=2, obs_mode="rgb", task=ONE_TASK[env_id]).unwrapped
-    _rollout(env, 4, steps=6)
+    _rollout(env, 5, steps=6)  # (seed 4's Fetch push episode is a success at its first step)
     clone = pickle.loads(pickle.dumps(env))
     rng = np.random.default_rng(7)
     for _ in range(6):
         action = rng.uniform(-1, 1, 4).astype(np.float32)
-        assert data_equivalence(env.step(action), clone.step(action), exact=True)
+        out = env.step(action)
+        assert data_equivalence(out, clone.step(action), exact=True)
+        if out[2] or out[3]:  # the episode ended (both stepping on would raise ResetNeeded)
+            break
     env.close(), clone.close()

@@ -52,7 +52,7 @@ def test_factors_applied_in_place(env_id, task):
         assert np.allclose(d.cam_xpos[h.agentview], eye)
         assert np.isclose(np.linalg.norm(d.cam_xpos[h.agentview] - lookat), f.camera_distance)
         assert np.allclose(m.light_diffuse[h.key_light][1], f.light_intensity)
-        assert 3 <= len(f.distractors) <= 4
+        assert pools.DISTRACTOR_COUNT[3][0] <= len(f.distractors) <= pools.DISTRACTOR_COUNT[3][1]
         for k, dist in enumerate(f.distractors):  # on the table where the spec says, from the test pool
             pos = d.xpos[h.slot_bodies[k]]
             assert np.allclose(pos[:2], dist.xy, atol=1e-6) and abs(pos[2] - h.layout.table_z) < 0.06

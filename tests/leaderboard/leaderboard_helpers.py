@@ -6,7 +6,7 @@ import numpy as np
 
 from csot_bench.eval.config import EvalConfig
 from csot_bench.eval.selection import list_checksums, select_episodes
-from csot_bench.eval.submit import build_submission
+from csot_bench.eval.submit import access_record, build_submission, provenance
 
 
 def make_submission(agent: str = "random", privileged: bool = False, p: float = 0.3, seed: int = 0) -> dict:
@@ -25,4 +25,5 @@ def make_submission(agent: str = "random", privileged: bool = False, p: float = 
         }
         for r in select_episodes("all", "all", 2)
     ]
-    return build_submission(cfg, records, notes="synthetic")
+    access = access_record(agent, "1", privileged, "state" if privileged else "rgb", cfg.cameras)
+    return build_submission(cfg, records, notes="synthetic", prov=provenance(access))

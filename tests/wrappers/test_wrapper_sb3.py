@@ -60,3 +60,57 @@ def test_the_text_space_is_what_sb3_refuses():
     shapes = get_obs_shape(EncodeInstruction(env).observation_space)
     assert shapes == {"agentview_rgb": (64, 64, 3), "instruction": (200,), "proprio": (15,)}
     env.close()
+
+
+def _readme_sb3_recipe() -> str:
+    from pathlib import Path
+
+    readme = (Path(__file__).parents[2] / "README.md").read_text()
+    wrappers = readme.split("\n## Wrappers\n", 1)[1].split("\n## ", 1)[0]
+    blocks = [b.split("```", 1)[0] for b in wrappers.split("```python\n")[1:]]
+    (recipe,) = [b for b in blocks if "MultiInputPolicy" in b]
+    return recipe
+
+
+def test_the_readme_ppo_recipe_learns():
+    """The README's recipe as written (only shortened): PPO's MultiInputPolicy on the rgb Scene env, with both
+    default cameras, collects rollouts and takes gradient steps."""
+    import torch
+
+    recipe = _readme_sb3_recipe()
+    assert "EncodeInstruction(DropMasks(" in recipe and '"CSOT/Scene-v0", obs_mode="rgb"' in recipe
+    for long, short in [
+        ("n_steps=256, batch_size=64", "n_steps=8, batch_size=8, n_epochs=2, seed=0, device='cpu'"),
+        ("total_timesteps=100_000", "total_timesteps=16"),
+    ]:
+        assert long in recipe
+        recipe = recipe.replace(long, short)
+    namespace: dict = {}
+    torch.manual_seed(0)
+    exec(
+        compile(
+            recipe.replace(
+                "model.learn(", "before = [p.detach().clone() for p in model.policy.parameters()]\nmodel.learn("
+            ),
+            "README",
+            "exec",
+        ),
+        namespace,
+    )
+    model, env = namespace["model"], namespace["env"]
+    assert model.num_timesteps == 16
+    assert set(env.observation_space.spaces) == {"agentview_rgb", "wrist_rgb", "proprio", "instruction"}
+    changed = [not torch.equal(b, p) for b, p in zip(namespace["before"], model.policy.parameters())]
+    assert any(changed)  # the updates moved the weights
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert action.shape == (7,)
+    env.close()
+
+
+def test_small_images_fail_in_sb3s_cnn():
+    """Control for the README's note: below 36 px SB3's NatureCNN has no room for its kernels."""
+    env = EncodeInstruction(DropMasks(gym.make("CSOT/Scene-v0", image_size=32, obs_mode="rgb", cameras=["agentview"])))
+    with pytest.raises(RuntimeError, match="Kernel size can't be greater than actual input size"):
+        sb3.PPO("MultiInputPolicy", env, n_steps=4, batch_size=4, device="cpu")
+    env.close()

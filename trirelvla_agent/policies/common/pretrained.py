@@ -46,6 +46,10 @@ def read_weights(directory: Path) -> dict[str, torch.Tensor]:
         raise ValueError(f"{directory} has no {WEIGHTS_FILE}") from exc
     except (SafetensorError, OSError, ValueError) as exc:
         raise ValueError(f"{directory / WEIGHTS_FILE} is corrupt or not safetensors: {exc}") from exc
+    except BaseException as exc:  # the Rust reader's panic on some malformed files is a BaseException
+        if type(exc).__name__ != "PanicException":
+            raise
+        raise ValueError(f"{directory / WEIGHTS_FILE} is corrupt or not safetensors: {exc}") from None
 
 
 class PreTrainedPolicy(nn.Module, abc.ABC):
