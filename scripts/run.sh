@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up (if needed), then the main job: the scripted (privileged upper bound) and random (lower bound) agents on
-# every fixed episode list of every suite (880 episodes each, about 7 minutes each on 2 cores), each ending with
+# every fixed episode list of every suite (1,650 episodes each, a few minutes each on 2 cores), each ending with
 # the Table 1-shaped summary. Interrupt it and run it again: finished episodes are kept. Extra arguments go to
 # csot-eval (e.g. `--episodes 5` for a quick look).
 set -euo pipefail

@@ -13,14 +13,16 @@ replaced by a uniform guess. They measure how much of a success rate the scene a
   object, not a receptacle. A scene without a reference allows only reach and lift.
 
 Chance levels (`chance_level`), given the experts' success rates and that outcomes of different goals exclude
-each other (the relations' 30-degree sectors are disjoint; the place, push, reach and lift predicates differ):
+each other (the relations' +-30-degree sectors are disjoint; the place, push, reach and lift predicates differ):
 - relation-blind: expert success x 1 / number of the task's relations (1/4 for place-beside and push).
 - instruction-blind: the sum over the guesses that meet the instruction of P(guess) x the guessed expert's
   success, P(task, relation) = 1 / number of allowed tasks x 1 / number of that task's allowed relations. A guess
-  meets the instruction when it equals it and, as the predicates share their end state, when it is push with the
-  instructed relation for a place-beside instruction, or any pick-and-place task (place-on, place-in,
-  place-beside, stack) for a lift instruction: those hold the target up on their way. This last case is an upper
-  bound: whether a carried target also settles long enough to count as lifted depends on the episode.
+  meets the instruction when it equals it, and also when it is push with the instructed relation for a
+  place-beside instruction (a push's end state meets place-beside's predicate). A lift scene has no reference, so
+  its guesses are reach and lift only (no pick-and-place expert, which would hold the target up on its way).
+  E.g. on a train scene: reach and lift 1/2, place-on and place-in 1/3 (reach, lift, the place task), stack 1/5,
+  place-beside 1/8 or 1/10 and push 1/16 or 1/20 (without or with stack allowed by the reference), with every
+  expert at 100%.
 """
 
 from __future__ import annotations
@@ -34,9 +36,6 @@ import numpy as np
 from csot_bench.agents.base import Agent
 from csot_bench.experts.scripted import EXPERTS
 from csot_bench.factors import pools
-
-PICK_AND_PLACE = ("place-on", "place-in", "place-beside", "stack")
-"""Tasks whose expert grasps and lifts the target before putting it down."""
 
 
 def _tasks() -> dict[str, Any]:
@@ -82,13 +81,15 @@ def meets(guess: tuple[str, str | None], episode) -> bool:
     task, relation = guess
     if (task, relation) == (episode.task, episode.relation):
         return True
-    if episode.task == "place-beside":
-        return (task, relation) == ("push", episode.relation)
-    return episode.task == "lift" and task in PICK_AND_PLACE
+    return episode.task == "place-beside" and (task, relation) == ("push", episode.relation)
 
 
 def _rate(expert_success: float | Mapping[str, float], task: str) -> float:
-    return float(expert_success if not isinstance(expert_success, Mapping) else expert_success[task])
+    if not isinstance(expert_success, Mapping):
+        return float(expert_success)
+    if task not in expert_success:
+        raise ValueError(f"no expert success rate for task {task!r} (given: {sorted(expert_success)})")
+    return float(expert_success[task])
 
 
 def episode_chance(agent: str, episode, expert_success: float | Mapping[str, float] = 1.0) -> float:

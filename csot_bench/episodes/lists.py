@@ -22,7 +22,7 @@ from csot_bench.episodes.store import checksum  # noqa: F401  (checksum is part 
 from csot_bench.factors.pools import LEVELS
 from csot_bench.suites import Suite, get_suite, suite_names
 
-EPISODE_LIST_VERSION = "v0"
+EPISODE_LIST_VERSION = "v1"
 """Version of the core suites' lists (what results and leaderboard entries cite)."""
 LIST_DIR = os.path.join(os.path.dirname(__file__), "lists", EPISODE_LIST_VERSION)
 """Folder of the core suites' lists."""
@@ -73,16 +73,26 @@ def draw_list(suite: str, split: str, level: int, per_task: int | None = None) -
 
 
 def _draw_on_env(entry: Suite, split: str, level: int, draw_level: int, per_task: int) -> list:
-    """An external suite's list: its env, one per task, reset with fixed seeds."""
+    """An external suite's list: its env, one per task, reset with fixed seeds; a seed whose native scene is
+    already solved after one step of holding still is skipped (no listed episode scores without acting)."""
     import gymnasium as gym
 
     episodes = []
     for t, task in enumerate(entry.tasks(split, draw_level)):
         env = gym.make(entry.env_id, split=split, task=task, level=draw_level, obs_mode="state").unwrapped
         seq = np.random.SeedSequence([*entry.list_seed, int(split == "test"), level, t])
-        for seed in [int(s % (2**31 - 1)) for s in seq.generate_state(per_task)]:
+        kept = 0
+        for seed in [int(s % (2**31 - 1)) for s in seq.generate_state(4 * per_task)]:
             _, info = env.reset(seed=seed)
-            episodes.append(entry.store.parse(info["episode_spec"]))
+            spec = info["episode_spec"]
+            if env.step(np.zeros(env.action_space.shape, env.action_space.dtype))[4]["success"]:
+                continue  # the native scene already satisfies the goal: holding still would score it
+            episodes.append(entry.store.parse(spec))
+            kept += 1
+            if kept == per_task:
+                break
+        else:
+            raise RuntimeError(f"{entry.name} {split} L{level} {task}: fewer than {per_task} episodes not solved at reset")
         env.close()
     return episodes
 

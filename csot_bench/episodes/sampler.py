@@ -12,7 +12,7 @@ import numpy as np
 
 from csot_bench.factors import pools
 from csot_bench.sim.shapes import footprint
-from csot_bench.spec import WORKSPACE, EpisodeSpec, ObjectSpec, SceneSpec
+from csot_bench.spec import LANDMARKS, WORKSPACE, EpisodeSpec, ObjectSpec, SceneSpec
 from csot_bench.suites import get_suite
 from csot_bench.tasks import TASKS
 from csot_bench.tasks.base import RELATION_DIRECTIONS, RELATION_GAP
@@ -133,45 +133,34 @@ def _free(xy, radius, placed) -> bool:
     return all(np.hypot(xy[0] - p[0], xy[1] - p[1]) >= radius + r + CLEARANCE for p, r in placed)
 
 
-START_GAP = (RELATION_GAP + 0.015, RELATION_GAP + 0.11)
+START_GAP = (RELATION_GAP + 0.015, RELATION_GAP + 0.12)
 """Free gap (m) between the footprint circles of target and reference at the start of a relation task: beyond
 RELATION_GAP, so that no relation holds at reset whatever the bearing."""
-RELATION_TASKS = ("push", "place-beside")
-"""Tasks whose goal is a spatial relation of the target to the reference object."""
+RELATION_TASKS = ("place-beside",)
+"""Relation tasks whose start layout is drawn without the relation (`_layout`)."""
 GOAL_GAP = 0.03
 """Free gap (m) between target and reference at a relation's goal point (the one the experts aim at)."""
 
 
-def _relation_goal_ok(task: str, relation: str, txy, rxy, rt: float, rr: float) -> tuple[bool, list]:
-    """Whether the goal of `relation` is on the workspace (for push also whether the hand can stand behind the
-    target at its start, on the line to the goal), and the points distractors must keep clear of."""
-    u = np.asarray(RELATION_DIRECTIONS[relation])
-    goal = np.asarray(rxy) + u * (rt + rr + GOAL_GAP)
-    if not _in_box(goal, WORKSPACE):
-        return False, []
-    keep = [(tuple(goal), rt)]
-    if task == "push":  # the hand starts behind the target, on the line from it to the goal
-        line = goal - np.asarray(txy)
-        hand_start = np.asarray(txy) - line / max(float(np.hypot(*line)), 1e-6) * (rt + 0.06)
-        if not _in_box(hand_start, REACH):
-            return False, []
-        keep.append((tuple(hand_start), 0.03))
-    return True, keep
+def _relation_goals(rxy, rt: float, rr: float) -> dict[str, np.ndarray]:
+    """The goal point of each relation beside a reference at `rxy`."""
+    return {r: np.asarray(rxy) + np.asarray(u) * (rt + rr + GOAL_GAP) for r, u in RELATION_DIRECTIONS.items()}
 
 
-def _relation_spot(rng, task: str, relation: str, offset, rt: float, rr: float, region):
-    """A layout (as `_layout` returns it) of a target at `offset` from the reference in which the goal of
-    `relation` is reachable, or None when many placements in the region find none."""
+def _relation_spot(rng, relation: str, offset, rt: float, rr: float, region):
+    """Target and reference centres, the target at `offset` from the reference, both in the region and with the
+    goal of `relation` on the workspace, or None when many placements in the region find none."""
     for _ in range(100):
         txy = _placement_xy(rng, region)
         if txy is None:
             continue
         rxy = np.asarray(txy) - offset
-        if not (_in_box(rxy, WORKSPACE) and in_placement(rxy, region)):
-            continue
-        ok, keep = _relation_goal_ok(task, relation, txy, rxy, rt, rr)
-        if ok:
-            return txy, tuple(float(v) for v in rxy), [(txy, rt), *keep, (tuple(rxy), rr)]
+        if (
+            _in_box(rxy, WORKSPACE)
+            and in_placement(rxy, region)
+            and _in_box(_relation_goals(rxy, rt, rr)[relation], WORKSPACE)
+        ):
+            return txy, tuple(float(v) for v in rxy)
     return None
 
 
@@ -179,27 +168,44 @@ def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference:
     """Positions of target and reference (and the goal points distractors must keep clear of), or None to retry.
     Both centres lie in the placement region `region` (a test level, or None for the train rectangle).
 
-    In the relation tasks the relative layout is drawn first and without the relation: the target's bearing from
-    the reference uniform on the circle, the gap between their footprints in START_GAP (where no relation holds).
-    That bearing and gap are kept only if the pair fits the region with a reachable goal for every relation, so
-    which bearings occur does not depend on the instructed one; the pair is then placed where the instructed
-    relation's goal is reachable."""
+    In place-beside the relative layout is drawn first and without the relation: the target's bearing from the
+    reference uniform on the circle, the gap between their footprints in START_GAP (where no relation holds).
+    That bearing and gap are kept only if the pair fits the region with the goal of every relation on the
+    workspace, so which bearings occur does not depend on the instructed one; the pair is then placed where the
+    instructed relation's goal is on the workspace, and distractors keep clear of every relation's goal."""
     rt = _radius(target)
-    if reference is None:
-        txy = _placement_xy(rng, region)
-        return None if txy is None else (txy, None, [(txy, rt)])
-    rr = _radius(reference)
-    if task in RELATION_TASKS:
+    if task in RELATION_TASKS and reference is not None:
+        rr = _radius(reference)
         angle = rng.uniform(-np.pi, np.pi)
         offset = (rt + rr + rng.uniform(*START_GAP)) * np.array([np.cos(angle), np.sin(angle)])
-        chosen = _relation_spot(rng, task, relation, offset, rt, rr, region)
+        spot = _relation_spot(rng, relation, offset, rt, rr, region)
         others = (r for r in RELATION_DIRECTIONS if r != relation)
-        if chosen is None or any(_relation_spot(rng, task, r, offset, rt, rr, region) is None for r in others):
+        if spot is None or any(_relation_spot(rng, r, offset, rt, rr, region) is None for r in others):
             return None
-        return chosen
+        txy, rxy = spot
+        goals = [(tuple(g), rt) for g in _relation_goals(rxy, rt, rr).values()]  # all of them: the same keep-out
+        return txy, rxy, [(txy, rt), *goals, (rxy, rr)]
     txy = _placement_xy(rng, region)
     if txy is None:
         return None
+    if reference is None:
+        return txy, None, [(txy, rt)]
+    rr = _radius(reference)
+    # push: the target starts beyond its goal, on the far side from the reference, and is pushed back (the start
+    # side is then the instructed one: its expert pushes in one straight line and cannot go around the reference)
+    if task == "push":
+        u = np.asarray(RELATION_DIRECTIONS[relation])
+        gap = rt + rr + 0.03
+        rxy = np.asarray(txy) - u * (gap + rng.uniform(0.08, 0.13))
+        goal = rxy + u * gap
+        hand_start = np.asarray(txy) + u * (rt + 0.06)
+        keep = [(txy, rt), (tuple(goal), rt), (tuple((goal + txy) / 2), rt), (tuple(hand_start), 0.03)]
+        # the reference is only a landmark: it may stand anywhere on the visible table within the placement region
+        if not (_in_box(goal, WORKSPACE) and _in_box(hand_start, REACH) and _in_box(rxy, LANDMARKS)):
+            return None
+        if not in_placement(rxy, region):
+            return None
+        return txy, tuple(float(v) for v in rxy), keep + [(tuple(rxy), rr)]
     angle, dist = rng.uniform(-np.pi, np.pi), rng.uniform(rt + rr + 0.06, rt + rr + 0.18)
     rxy = np.asarray(txy) + dist * np.array([np.cos(angle), np.sin(angle)])
     if not _in_box(rxy, WORKSPACE) or not _free(rxy, rr, [(txy, rt)]) or not in_placement(rxy, region):

@@ -101,8 +101,19 @@ def _write_provenance(out: str, access: dict[str, Any]) -> None:
     os.replace(tmp, path)
 
 
-def video_path(cfg: EvalConfig, ref: EpisodeRef) -> str | None:
-    if not cfg.video or ref.index >= cfg.video_episodes:
+def video_ids(cfg: EvalConfig) -> set[str]:
+    """Ids of the episodes filmed with `--video`: the first `video_episodes` of each list's selection (before
+    sharding, so the same episodes are filmed however the run is split)."""
+    if not cfg.video:
+        return set()
+    per_list: dict[str, list[str]] = {}
+    for ref in select_episodes(cfg.suite, cfg.split, cfg.episodes, (0, 1)):
+        per_list.setdefault(ref.list_name, []).append(ref.id)
+    return {i for ids in per_list.values() for i in ids[: cfg.video_episodes]}
+
+
+def video_path(cfg: EvalConfig, ref: EpisodeRef, filmed: set[str]) -> str | None:
+    if ref.id not in filmed:
         return None
     os.makedirs(os.path.join(cfg.out, "videos"), exist_ok=True)
     return os.path.join(cfg.out, "videos", f"{ref.list_name}_{ref.index:04d}.mp4")
@@ -132,6 +143,7 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
     results_path = os.path.join(cfg.out, RESULTS_FILE)
     done = {r["id"]: r for r in read_results(results_path, repair=True)}
     todo = [r for r in refs if r.id not in done]
+    filmed = video_ids(cfg)
     log.info(
         "%d episodes selected, %d already done, %d to run with %d process(es)",
         len(refs),
@@ -164,16 +176,16 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
             runner = EpisodeRunner(cfg, agent)
             try:
                 for ref in todo:
-                    finish(runner.run(ref, video_path(cfg, ref)))
+                    finish(runner.run(ref, video_path(cfg, ref, filmed)))
             finally:
                 runner.close()
         else:
-            _run_pool(cfg, todo, finish)
+            _run_pool(cfg, todo, finish, filmed)
     bar.close()
     return [done[r.id] for r in refs]
 
 
-def _run_pool(cfg: EvalConfig, todo: list[EpisodeRef], finish) -> None:
+def _run_pool(cfg: EvalConfig, todo: list[EpisodeRef], finish, filmed: set[str]) -> None:
     single_threaded_children()
     method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
     ctx = mp.get_context(method)
@@ -184,7 +196,7 @@ def _run_pool(cfg: EvalConfig, todo: list[EpisodeRef], finish) -> None:
         max_workers=workers, mp_context=ctx, initializer=init_worker, initargs=(cfg.to_dict(), os.getpid())
     )
     try:
-        futures = {pool.submit(run_in_worker, ref, video_path(cfg, ref)): ref for ref in todo}
+        futures = {pool.submit(run_in_worker, ref, video_path(cfg, ref, filmed)): ref for ref in todo}
         for fut in cf.as_completed(futures):
             finish(fut.result())
     except BaseException:

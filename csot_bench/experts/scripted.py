@@ -10,7 +10,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from csot_bench.experts.motion import CLOSED, OPEN, ee_yaw, grasp_yaw, half_extent_along, servo, wrap
+from csot_bench.experts.motion import (
+    CLOSED,
+    OPEN,
+    ee_yaw,
+    grasp_width,
+    grasp_yaw,
+    half_extent_along,
+    servo,
+    wrap,
+)
 from csot_bench.sim import smallmath
 from csot_bench.sim.state import SimView
 from csot_bench.tasks.base import REFERENCE, TARGET, relation_goal
@@ -19,6 +28,8 @@ FINGER_CLEARANCE = 0.013
 """Height (m) of the grip site above a support that keeps the fingertips (0.9 cm below the site) off it."""
 PALM_CLEARANCE = 0.027
 """Depth (m) below an object's top the grip site may reach before the palm (3.1 cm above the site) touches it."""
+HAND_HALF_WIDTH = 0.1
+"""Half the width (m) of the hand along the fingers' closing axis, above the fingers."""
 
 
 class Expert:
@@ -56,10 +67,14 @@ class PickPlaceExpert(Expert):
         """(x, y) to put the target down at and the height of the support surface there."""
         raise NotImplementedError
 
+    def choose_yaw(self, view: SimView, episode) -> float:
+        """Gripper yaw for the grasp (kept while carrying and placing)."""
+        return grasp_yaw(view, TARGET)
+
     def _act(self, view: SimView, episode) -> np.ndarray:
         target = view.pos(TARGET)
         if self.phase == 0:  # plan the grasp once
-            self.yaw = grasp_yaw(view, TARGET)
+            self.yaw = self.choose_yaw(view, episode)
             self.offset_z = view.pos(TARGET)[2] - self.grasp_height(view)
             tops = [view.top(i) for i in range(len(episode.objects)) if i != TARGET]
             self.clear_z = max(tops, default=0.0) + FINGER_CLEARANCE + 0.02  # fly over the others (a receptacle)
@@ -160,6 +175,30 @@ class PlaceBesideExpert(PickPlaceExpert):
             gap = float(self.rng.uniform(0.02, 0.04))
             self._goal = relation_goal(view, episode.relation, gap=gap, episode=episode)
         return self._goal, 0.0
+
+    def choose_yaw(self, view: SimView, episode) -> float:
+        """The grasp yaw, or another (15-degree steps) across which the target is as narrow (round or square
+        targets, prisms), whichever keeps the fingers and the hand (wide along the fingers' closing axis) farther
+        from the other objects: the open fingers around the target at the grasp, the hand beside the reference at
+        the goal."""
+        yaw = grasp_yaw(view, TARGET)
+        width = grasp_width(view, TARGET, yaw)
+        turns = (yaw + k * np.pi / 12 for k in range(12))
+        candidates = [yaw, *(c for c in turns if grasp_width(view, TARGET, c) < width + 0.002)]
+        goal, _ = self.place_point(view, episode)
+        others = [i for i in range(len(episode.objects)) if i != TARGET]
+
+        def clearance(c: float) -> float:
+            axis = np.array([np.cos(c), np.sin(c)])
+            points = [view.pos(TARGET)[:2] + k * 0.055 * axis for k in (-1, 1)]  # the open fingers
+            grasp = min(
+                (smallmath.norm(p - view.pos(i)[:2]) - view.footprint[i] for p in points for i in others), default=1.0
+            )
+            hand = [goal + k * HAND_HALF_WIDTH * axis for k in (-1, 1)]
+            place = min(smallmath.norm(p - view.pos(REFERENCE)[:2]) - view.footprint[REFERENCE] for p in hand)
+            return min(grasp, place)
+
+        return max(candidates, key=clearance)
 
 
 class ReachExpert(Expert):

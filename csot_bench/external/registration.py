@@ -14,7 +14,7 @@ import os
 from csot_bench.episodes.store import ListStore
 from csot_bench.suites import Suite, register_suite
 
-EXTERNAL_LIST_VERSION = "v0"
+EXTERNAL_LIST_VERSION = "v1"
 """Version of the external suites' episode lists."""
 EXTERNAL_LIST_DIR = os.path.join(os.path.dirname(__file__), "lists", EXTERNAL_LIST_VERSION)
 """Folder of the external suites' lists: one JSON file per (suite, split, level) and their MANIFEST.json."""

@@ -110,7 +110,7 @@ TEXTURES = {
 }
 """robosuite texture stems per surface. Every held-out table and wall texture is at least IMAGE_DISTANCE_MIN from
 every train one in rendered crops, and its pattern correlates at most PATTERN_CORRELATION_MAX with every train
-texture of any surface (see `csot_bench.factors.audit`)."""
+texture of any surface (see `csot_bench.audit.factors`)."""
 FLOOR_TEXTURE = "light-gray-floor-tile"
 """The core suites' floor: it is out of the third-person camera's view at every pose, so it is not a factor there
 (the external suites, whose floors are in view, draw `TEXTURES["floor"]`)."""
@@ -138,7 +138,7 @@ MARGINS = {
     "placement": PLACEMENT_RINGS[1][0],
 }
 """Least gap between a continuous factor's train range and any of its test bands (degrees, metres, or units of
-the factor); `csot_bench.factors.audit` checks every band against it."""
+the factor); `csot_bench.audit.factors` checks every band against it."""
 
 DISTRACTORS: dict[str, Category] = {c.name: c for c in (
     Category("die", "box", (0.015, 0.015, 0.015)),

@@ -85,6 +85,7 @@ def test_blind_success_is_at_chance_and_far_below_the_expert(outcomes, name, tas
     chance = chance_level(name, episodes[task], {task: expert})
     successes = sum(played[name][task])
     lo, hi = _binomial_interval(PER_TASK, chance)
-    print(f"{name} on {task}: {successes}/{PER_TASK}, expert {expert:.3f}, chance {chance:.3f} -> [{lo}, {hi}]")
-    assert lo <= successes <= hi, f"{name} on {task}: {successes}/{PER_TASK}, chance {chance:.3f} -> [{lo}, {hi}]"
+    assert lo <= successes <= hi, (
+        f"{name} on {task}: {successes}/{PER_TASK}, expert {expert:.2f}, chance {chance:.3f}, [{lo}, {hi}]"
+    )
     assert successes <= 0.5 * sum(played["scripted"][task])

@@ -11,13 +11,13 @@ import csot_bench  # noqa: F401
 from csot_bench.episodes.lists import load_list
 
 GOLDEN = {  # task: (index in scene_train, nq, nv, nbody, ngeom, nu)
-    "reach": (0, 16, 15, 18, 19, 9),
-    "lift": (10, 16, 15, 18, 19, 9),
-    "place-on": (20, 23, 21, 19, 20, 9),
-    "place-in": (30, 37, 33, 21, 26, 9),
-    "place-beside": (40, 23, 21, 19, 20, 9),
-    "push": (50, 30, 27, 20, 21, 9),
-    "stack": (60, 37, 33, 21, 22, 9),
+    "reach": (0, 23, 21, 19, 20, 9),
+    "lift": (15, 30, 27, 20, 21, 9),
+    "place-on": (30, 23, 21, 19, 20, 9),
+    "place-in": (45, 23, 21, 19, 24, 9),
+    "place-beside": (60, 23, 21, 19, 20, 9),
+    "push": (75, 23, 21, 19, 20, 9),
+    "stack": (90, 23, 21, 19, 20, 9),
 }
 
 

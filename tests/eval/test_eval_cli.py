@@ -9,6 +9,7 @@ import os
 import imageio.v2 as imageio
 import numpy as np
 
+from csot_bench.episodes.lists import load_list
 from csot_bench.eval.cli import main
 from csot_bench.leaderboard.validate import validate_file
 
@@ -50,7 +51,8 @@ def test_cli_end_to_end_with_video_and_submission(tmp_path, capsys):
     ):
         assert os.path.getsize(os.path.join(out, name)) > 0, name
     records = [json.loads(line) for line in open(os.path.join(out, "results.jsonl"))]
-    assert [r["id"] for r in records] == ["object_train/0000", "object_train/0001"]
+    second = len(load_list("object", "train")) // 2  # --episodes 2 plays every len/2-th episode
+    assert [r["id"] for r in records] == ["object_train/0000", f"object_train/{second:04d}"]
     assert records[0]["video"] == "object_train_0000.mp4" and "video" not in records[1]
     frames = imageio.mimread(os.path.join(out, "videos", records[0]["video"]))
     assert len(frames) >= records[0]["steps"] and frames[0].shape[0] >= 64 + 14

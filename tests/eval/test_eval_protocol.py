@@ -6,7 +6,9 @@ import numpy as np
 from eval_helpers import small_config
 
 from csot_bench.agents import Agent
+from csot_bench.episodes.lists import load_list
 from csot_bench.eval.runner import run_eval
+from csot_bench.eval.selection import stride_indices
 
 
 class Probe(Agent):
@@ -92,7 +94,7 @@ def test_an_agent_that_raises_is_a_failure_and_the_run_goes_on(tmp_path):
     agent.reset = reset
     cfg = small_config(str(tmp_path), agent="flaky", suite="task", split="train", episodes=3)
     recs = run_eval(cfg, agent=agent)
-    assert [r["index"] for r in recs] == [0, 1, 2]
+    assert [r["index"] for r in recs] == stride_indices(len(load_list("task", "train")), 3)
     assert recs[1]["success"] is False and recs[1]["steps"] == 4
     assert recs[1]["error"] == "agent.act: RuntimeError: boom in the policy"
     assert recs[0]["error"] is None and recs[2]["error"] is None and recs[2]["steps"] == recs[2]["max_steps"]

@@ -60,3 +60,17 @@ def test_action_fit_is_explained():
 def test_lists_redraw_identically(suite, split, level):
     """The shipped lists are what the current code draws (else bump EXTERNAL_LIST_VERSION and the ids' -vN)."""
     assert lists.checksum(lists.draw_list(suite, split, level)) == lists.list_checksum(suite, split, level)
+
+
+@pytest.mark.parametrize("suite", suite_names(external=True))
+def test_no_listed_episode_is_solved_at_reset(suite):
+    """Holding still for one step must not score a listed episode (Fetch's native scenes sometimes start solved)."""
+    import numpy as np
+
+    for split, level in (("train", 0), ("test", 1)):
+        env = get_suite(suite).make(split, level=max(level, 1), obs_mode="state")
+        for episode in lists.load_list(suite, split, level):
+            env.reset(options={"episode": episode})
+            info = env.step(np.zeros(env.action_space.shape, env.action_space.dtype))[4]
+            assert not info["success"], f"{suite} {episode.task} seed {episode.seed} succeeds without acting"
+        env.close()

@@ -2,7 +2,8 @@
 
 import pytest
 
-from csot_bench.factors import audit, pools
+from csot_bench.audit import factors as audit
+from csot_bench.factors import pools
 
 
 @pytest.mark.parametrize("factor", list(audit.CONTINUOUS))

@@ -2,7 +2,9 @@
 
 import pytest
 
-from csot_bench.factors import audit, imaging, pools
+from csot_bench.audit import factors as audit
+from csot_bench.audit import imaging
+from csot_bench.factors import pools
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,8 @@
 
 import pytest
 
-from csot_bench.factors import pools, shapes
+from csot_bench.audit import shapes
+from csot_bench.factors import pools
 
 HELD_OUT = [(kind, name) for kind, names in shapes.held_out_shapes().items() for name in names]
 

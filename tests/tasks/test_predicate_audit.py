@@ -2,7 +2,8 @@
 
 import pytest
 
-from csot_bench.tasks import TASKS, audit
+from csot_bench.audit import tasks as audit
+from csot_bench.tasks import TASKS
 
 
 @pytest.mark.parametrize("task", list(TASKS))

@@ -4,7 +4,7 @@ import pickle
 
 import numpy as np
 
-from csot_bench.tasks import audit
+from csot_bench.audit import tasks as audit
 from csot_bench.tasks.base import REFERENCE, STAY_DISTANCE, TARGET
 
 HOLD = np.array([0, 0, 0, 0, 0, 0, -1], np.float32)
