@@ -4,6 +4,7 @@ time spent in the agent.
     python benchmarks/eval_speed.py                      # random agent, no rendering (as the first rows)
     python benchmarks/eval_speed.py --obs-mode rgb       # random agent on rendered 128 px images (an image agent's cost)
     python benchmarks/eval_speed.py --agent scripted --episodes 4
+    python benchmarks/eval_speed.py --agent trirelvla --episodes 2 [--checkpoint DIR]   # a learned agent, rendered
 
 Both settings play the same episodes (the first N of every task-suite list by default) through `run_eval`, into
 fresh temporary directories, alternating 1, 2, 1, 2, ... `--repeats` times; the best run of each is reported
@@ -12,14 +13,24 @@ included. Busy = summed episode time / wall time: how many workers the harness k
 is the most 2 processes can give; below it, start-up or the parent is the bottleneck). Agent share = time inside `agent.act` / time of the episodes. CPU s/episode comes from the workers'
 own process time, so it shows the per-episode cost even when other jobs share the cores; the load average of
 each best run is printed because other jobs on the same cores lower the 2-process ratio.
+
+A learned agent (any agent of `trirelvla_agent.policies`, e.g. `--agent trirelvla`) is rendered in the obs mode
+its policy class declares (TriRelVLA: rgbd, RGB + depth + camera parameters), as `csot-eval` does. Without
+`--checkpoint` it is a randomly initialised policy of `--preset` (default tiny) saved with `save_pretrained` to
+a temporary folder: its speed is that of a trained one of the same preset (the same network, the same number
+of forward calls), though its episodes fail and so run to their step limit. The in-process (1-process) run
+uses `--threads` torch threads (default 1, what each worker process gets).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import tempfile
 import time
+from collections.abc import Iterator
+from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -27,11 +38,35 @@ from csot_bench.eval.config import EvalConfig  # noqa: E402
 from csot_bench.eval.runner import run_eval  # noqa: E402
 
 
-def measure(args, num_envs: int) -> dict:
+def learned_obs_mode(agent: str) -> str | None:
+    """The obs mode of `agent`'s policy class if it is an agent of `trirelvla_agent.policies`, else None."""
+    try:
+        from trirelvla_agent.policies.factory import available_agents, get_policy_class
+    except ImportError:
+        return None
+    return get_policy_class(agent).obs_mode if agent in available_agents() else None
+
+
+@contextlib.contextmanager
+def random_checkpoint(agent: str, preset: str) -> Iterator[str]:
+    """A randomly initialised policy of `agent` at `preset`, saved with `save_pretrained` to a temporary folder."""
+    import torch
+
+    from trirelvla_agent.policies.factory import make_policy, make_policy_config
+
+    torch.manual_seed(0)
+    policy = make_policy(make_policy_config(agent, preset))
+    with tempfile.TemporaryDirectory(prefix="eval_speed_ckpt_") as folder:
+        yield str(policy.save_pretrained(folder))
+
+
+def measure(args: argparse.Namespace, num_envs: int) -> dict[str, Any]:
+    """One `run_eval` with `num_envs` processes into a fresh temporary folder; its speed figures."""
     with tempfile.TemporaryDirectory() as out:
         kwargs = {"obs_mode": args.obs_mode} if args.agent == "random" and args.obs_mode != "state" else {}
         cfg = EvalConfig(
             agent=args.agent,
+            checkpoint=args.checkpoint,
             agent_kwargs=kwargs,
             suite=args.suite,
             split=args.split,
@@ -45,6 +80,9 @@ def measure(args, num_envs: int) -> dict:
         t0 = time.perf_counter()
         records = run_eval(cfg)
         wall = time.perf_counter() - t0
+    errors = [r["error"] for r in records if r.get("error")]
+    if errors:
+        raise RuntimeError(f"{len(errors)} of {len(records)} episodes failed with an error, first: {errors[0]}")
     steps = sum(r["steps"] for r in records)
     episode_time = sum(r["wall_time_s"] for r in records)
     return {
@@ -63,7 +101,10 @@ def measure(args, num_envs: int) -> dict:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--agent", default="random")
+    p.add_argument("--agent", default="random", help="agent name (csot-eval --list-agents)")
+    p.add_argument("--checkpoint", default=None, help="weights of a learned agent (default: a random-init one)")
+    p.add_argument("--preset", default="tiny", help="size preset of the random-init learned agent")
+    p.add_argument("--threads", type=int, default=1, help="torch threads of the in-process run (learned agents)")
     p.add_argument("--obs-mode", default="state", choices=["state", "rgb", "rgbd"], help="random agent only")
     p.add_argument("--suite", default="task")
     p.add_argument("--split", default="all")
@@ -71,15 +112,34 @@ def main() -> None:
     p.add_argument("--image-size", type=int, default=128)
     p.add_argument("--repeats", type=int, default=2)
     args = p.parse_args()
-    runs = {1: [], 2: []}
-    for _ in range(args.repeats):
-        for k in (1, 2):
-            runs[k].append(measure(args, k))
+    learned = learned_obs_mode(args.agent)
+    with contextlib.ExitStack() as stack:
+        weights = args.checkpoint or "given"
+        if learned is not None:
+            import torch
+
+            torch.set_num_threads(args.threads)
+            if args.checkpoint is None:
+                args.checkpoint = stack.enter_context(random_checkpoint(args.agent, args.preset))
+                weights = (
+                    f"randomly initialised {args.preset} preset (the per-step speed of trained weights; its "
+                    "episodes fail, so they run to the step limit)"
+                )
+        runs = {1: [], 2: []}
+        for _ in range(args.repeats):
+            for k in (1, 2):
+                runs[k].append(measure(args, k))
     best = [max(runs[k], key=lambda r: r["episodes_per_hour"]) for k in (1, 2)]
+    obs_mode = learned or args.obs_mode
     print(
-        f"agent {args.agent} (obs {args.obs_mode}), suite {args.suite}/{args.split}, first {args.episodes} per list, "
+        f"agent {args.agent} (obs {obs_mode}), suite {args.suite}/{args.split}, first {args.episodes} per list, "
         f"{os.cpu_count()} CPUs, best of {args.repeats}"
     )
+    if learned is not None:
+        print(
+            f"weights: {weights}; in-process run with {args.threads} torch thread(s), workers with 1; "
+            f"{args.image_size} px images"
+        )
     print(
         f"{'processes':>9s} {'episodes':>8s} {'steps':>6s} {'wall s':>7s} {'episodes/h':>10s} {'steps/s':>8s} "
         f"{'CPU s/ep':>8s} {'busy':>5s} {'agent share':>11s} {'load avg':>8s}"

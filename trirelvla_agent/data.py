@@ -28,6 +28,8 @@ class DemoWindowDataset(Dataset):
         keys: Observation keys to read (None: all), or a function of the files' keys that returns them.
             Missing ones raise a ValueError naming them (and `csot-generate --depth` for depth keys).
         max_windows: Keep only the first N windows (tests, overfitting checks).
+        cache_dir: Folder of a memory-mapped frame cache of these files and keys (`csot_bench.data.frame_cache`),
+            built on first use; None reads the HDF5 files directly.
     """
 
     def __init__(
@@ -37,6 +39,7 @@ class DemoWindowDataset(Dataset):
         obs_horizon: int = 1,
         keys: Sequence[str] | Callable[[tuple[str, ...]], Sequence[str]] | None = None,
         max_windows: int | None = None,
+        cache_dir: str | os.PathLike | None = None,
     ) -> None:
         from csot_bench.data.reader import DemoReader
 
@@ -53,6 +56,8 @@ class DemoWindowDataset(Dataset):
                     f"dataset {list(paths)} lacks observation keys {missing} (has {list(self.reader.obs_keys)}){hint}"
                 )
         self.keys = None if keys is None else list(keys)
+        if cache_dir is not None:
+            self.reader.attach_cache(cache_dir, self.keys)
         self.obs_horizon, self.action_horizon = obs_horizon, action_horizon
         self.index = self.reader.window_index(obs_horizon, action_horizon)
         if max_windows is not None:

@@ -35,6 +35,11 @@ class AgentEntry:
     """One line shown by `csot-eval --list-agents`."""
     requires_checkpoint: bool = False
     """True: the agent cannot act without weights (`--checkpoint DIR`)."""
+    learned: bool = False
+    """True: the agent acts from learned weights (given with `--checkpoint`, or `weights`), so a leaderboard row of
+    it must name the weights it was measured with."""
+    weights: str | None = None
+    """Folder of the weights the agent loads without `--checkpoint` (shipped with its package), or None."""
 
     def load_factory(self) -> Callable[..., Agent]:
         if callable(self.factory):

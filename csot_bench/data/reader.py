@@ -22,6 +22,7 @@ import h5py
 import numpy as np
 
 from csot_bench.data import integrity, schema, stats
+from csot_bench.data.frame_cache import FrameCache
 
 
 class DemoFileError(ValueError):
@@ -80,6 +81,13 @@ class DemoReader:
         self._handles: dict[int, h5py.File] = {}
         self._datasets: dict[tuple[int, str], h5py.Dataset] = {}
         self._pid = os.getpid()
+        self._cache: FrameCache | None = None
+
+    def attach_cache(self, directory: str | os.PathLike, keys: Sequence[str] | None = None) -> FrameCache:
+        """Read the frames of `keys` (default: every observation key) from a memory-mapped `FrameCache` in
+        `directory`, building it first if it is missing or stale; windows are the same (depth within float16)."""
+        self._cache = FrameCache.open_or_build(self, directory, self.obs_keys if keys is None else keys)
+        return self._cache
 
     # ----------------------------------------------------------------------------------------- opening
 
@@ -220,6 +228,8 @@ class DemoReader:
             for key in self.obs_keys if keys is None else keys:
                 if key == schema.PROPRIO:  # cached in memory
                     out[key] = self._proprio[demo_idx][first : t + 1][obs_rows]
+                elif self._cache is not None and key in self._cache.keys:
+                    out[key] = self._cache.frames(demo_idx, key, first, t + 1)[obs_rows]
                 else:
                     out[key] = self._obs_dataset(demo_idx, key)[first : t + 1][obs_rows]
         except (OSError, RuntimeError, KeyError) as exc:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from typing import Any
 
 import matplotlib
@@ -13,6 +14,13 @@ import numpy as np  # noqa: E402
 from csot_bench.suites import get_suite, suite_names  # noqa: E402
 
 
+def _title(text: str, width_in: float, fontsize: float) -> str:
+    """`text` wrapped onto as many lines as it needs to fit `width_in` inches at `fontsize` points (never clipped:
+    agent names are arbitrary and long)."""
+    chars = max(20, int(width_in * 72 / (0.55 * fontsize)))
+    return "\n".join(textwrap.wrap(text, chars)) or text
+
+
 def _err(rows) -> np.ndarray:
     err = np.array([[r.success - r.ci_low for r in rows], [r.ci_high - r.success for r in rows]]) * 100
     return np.clip(err, 0.0, None)  # rounding can make a zero-width side slightly negative
@@ -22,7 +30,8 @@ def plot_axes(summary: dict[str, Any], path: str) -> str:
     """Train vs test (levels pooled) success per axis, bars with Wilson 95% whiskers."""
     t = summary["by_suite_split"]
     suites = [s for s in suite_names(external=False) if s in set(t["suite"])]
-    fig, ax = plt.subplots(figsize=(1.6 * max(len(suites), 2) + 1.5, 3.2))
+    width = 1.6 * max(len(suites), 2) + 1.5
+    fig, ax = plt.subplots(figsize=(width, 3.2))
     x = np.arange(len(suites))
     for j, (split, color) in enumerate([("train", "#4C72B0"), ("test", "#DD8452")]):
         rows = [r for s in suites for r in t[(t["suite"] == s) & (t["split"] == split)].itertuples()]
@@ -35,8 +44,8 @@ def plot_axes(summary: dict[str, Any], path: str) -> str:
     ax.set_xticks(x, [get_suite(s).title for s in suites])
     ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)
-    ax.set_title(f"{summary['agent']}: generalization per axis (95% Wilson CI)", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.set_title(_title(f"{summary['agent']}: generalization per axis (95% Wilson CI)", width - 1.0, 9), fontsize=9)
+    ax.legend(fontsize=8, loc="upper right", framealpha=0.8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -57,8 +66,8 @@ def plot_levels(summary: dict[str, Any], path: str) -> str:
     ax.set_xlabel("shift severity")
     ax.set_ylabel("success (%)")
     ax.set_ylim(0, 105)
-    ax.set_title(f"{summary['agent']}: success per level", fontsize=9)
-    ax.legend(fontsize=8)
+    ax.set_title(_title(f"{summary['agent']}: success per level", 3.6, 9), fontsize=9)
+    ax.legend(fontsize=8, loc="upper right", framealpha=0.8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -93,7 +102,8 @@ def plot_factors(summary: dict[str, Any], path: str) -> str | None:
         ax.set_xlim(0, 105)
         ax.set_xlabel("success (%)", fontsize=8)
         ax.set_title(f"{get_suite(suite).title} test: {factor}", fontsize=8)
-    fig.suptitle(f"{summary['agent']}: success per factor value (unseen values, 95% Wilson CI)", fontsize=9)
+    title = f"{summary['agent']}: success per factor value (unseen values, 95% Wilson CI)"
+    fig.suptitle(_title(title, 3.2 * len(panels) - 0.5, 9), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -132,6 +132,8 @@ def run_eval(cfg: EvalConfig, agent: Any = None) -> list[dict[str, Any]]:
         agent = make_agent(cfg.agent, cfg.checkpoint, **cfg.agent_kwargs)
     elif cfg.num_envs > 1:
         raise ValueError("an agent instance can only be evaluated in-process (num_envs=1)")
+    if cfg.checkpoint is None and cfg.checkpoint_hash is None and getattr(agent, "checkpoint", None):
+        cfg.checkpoint_hash = checkpoint_hash(agent.checkpoint)  # weights the agent ships with
     from csot_bench.eval.submit import agent_access
 
     access = agent_access(agent, cfg.agent, cfg.cameras)

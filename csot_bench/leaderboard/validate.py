@@ -11,7 +11,8 @@ Provenance checks: the agent's name agrees across `agent`, `config.agent` and th
 not, state or not); its record is self-consistent (its keys are what the harness hands an agent of that
 `privileged` and `obs_mode`); `privileged` and `version` equal what the record implies; a registered agent's
 declared `privileged` (a built-in's class attribute, or a plugin entry's `privileged` where it has one) equals the
-record's. Finally the `digest` must be the sha256 of the canonical JSON of (config, episode_lists, results,
+record's. A learned agent's row must name its weights (`checkpoint_hash`), and weights present here (its
+`config.checkpoint`, or the agent's shipped weights) must hash to it. Finally the `digest` must be the sha256 of the canonical JSON of (config, episode_lists, results,
 splits, total, agent_access): a digest detects a hand edit of any of them, it does not authenticate the file;
 whoever edits the numbers and recomputes the digest (the function is public) forges a consistent submission.
 """
@@ -19,6 +20,7 @@ whoever edits the numbers and recomputes the digest (the function is public) for
 from __future__ import annotations
 
 import json
+import os
 from typing import Any
 
 import jsonschema
@@ -29,6 +31,7 @@ from csot_bench.eval.submit import access_record, implied_privileged, submission
 from csot_bench.leaderboard.paths import schema_path
 from csot_bench.suites import suite_names
 
+_REPO_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RATE_TOL = 5e-4
 """Rates and interval ends may be rounded to 3 decimals."""
 
@@ -74,6 +77,34 @@ def registered_privileged(name: str) -> bool | None:
         return None
     declared = getattr(agents.get(name), "privileged", None)
     return None if declared is None else bool(declared)
+
+
+def weights_check(sub: dict[str, Any], root: str | None = None) -> None:
+    """Raise SubmissionError if a learned agent's row names no weights, or names weights that are present here
+    (its `config.checkpoint`, relative to the repository root, or the agent's shipped weights) but hash to
+    something else. Weights that are not present are not judged: a row may come from elsewhere."""
+    from csot_bench.agents import registry
+    from csot_bench.eval.runner import checkpoint_hash
+
+    try:
+        agents, _ = registry._all_agents()
+    except Exception:  # a broken plugin environment must not decide a submission's validity
+        return
+    entry = agents.get(sub["agent"])
+    if entry is None or not getattr(entry, "learned", False):
+        return
+    if sub["checkpoint_hash"] is None:
+        raise SubmissionError(f"agent {sub['agent']!r} is learned, but the row names no weights (checkpoint_hash null)")
+    given = sub["config"].get("checkpoint")
+    folder = os.path.join(root or _REPO_ROOT, given) if given else entry.weights
+    if folder is None or not os.path.exists(folder):
+        return
+    actual = checkpoint_hash(folder)
+    if actual != sub["checkpoint_hash"]:
+        raise SubmissionError(
+            f"the weights at {given or folder} hash to {actual[:12]}..., the row was measured with "
+            f"{sub['checkpoint_hash'][:12]}... (re-measure the row or restore its weights)"
+        )
 
 
 def access_check(sub: dict[str, Any]) -> None:
@@ -199,6 +230,7 @@ def validate_submission(sub: Any) -> None:
         raise SubmissionError(f"schema: at {path}: {e.message}")
     semantic_check(sub)
     access_check(sub)
+    weights_check(sub)
     digest_check(sub)
 
 

@@ -24,7 +24,24 @@ def test_list_agents(capsys):
 
 def test_all_stages_write_loadable_checkpoints(demo_file, tmp_path):
     out = tmp_path / "run"
-    assert main(["--data", demo_file, "--stage", "all", "--steps", "2", "--output-dir", str(out), *COMMON]) == 0
+    assert (
+        main(
+            [
+                "--data",
+                demo_file,
+                "--recipe",
+                "paper",
+                "--stage",
+                "all",
+                "--steps",
+                "2",
+                "--output-dir",
+                str(out),
+                *COMMON,
+            ]
+        )
+        == 0
+    )
     for stage in (1, 2, 3):
         assert (out / f"stage{stage}" / "final" / "model.safetensors").is_file()
         rows = [json.loads(x) for x in (out / f"stage{stage}" / "metrics.jsonl").read_text().splitlines()]

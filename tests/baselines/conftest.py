@@ -20,7 +20,9 @@ from trirelvla_agent.policies.factory import get_policy_class, make_policy_confi
 
 torch.set_num_threads(2)
 
-IMAGE_AGENTS = ("openvla", "openvla-oft", "diffusion-policy", "octo", "semanticvla", "cogvla")
+IMAGE_AGENTS = (
+    "openvla", "openvla-oft", "diffusion-policy", "octo", "semanticvla", "cogvla", "cogact", "spatialvla", "coa-vla",
+)  # fmt: skip
 RL_AGENTS = ("sb3-sac", "sb3-ppo")
 
 _VIT = dict(hidden_size=32, intermediate_size=64, num_hidden_layers=1, num_attention_heads=2, image_size=128,
@@ -40,6 +42,11 @@ MICRO: dict[str, dict] = {
     "semanticvla": {"backbones": MICRO_BACKBONES, "chunk_size": 4, "n_action_steps": 4, "top_k": 8,
                     "action_head_dim": 32},
     "cogvla": {"backbones": MICRO_BACKBONES, "chunk_size": 4, "n_action_steps": 4, "n_agg_tokens": 8},
+    "cogact": {"backbones": MICRO_BACKBONES, "chunk_size": 4, "n_action_steps": 1, "dit_dim": 32,
+               "repeated_diffusion_steps": 2},
+    "spatialvla": {"backbones": MICRO_BACKBONES, "chunk_size": 2, "n_action_steps": 2, "n_bins": 16},
+    "coa-vla": {"backbones": MICRO_BACKBONES, "chunk_size": 4, "n_action_steps": 4, "chain_dim": 32,
+                "action_head_dim": 32},
 }  # fmt: skip
 """Config overrides of the test-sized version of each image baseline."""
 

@@ -12,7 +12,7 @@ import torch
 from csot_bench.agents import MissingCheckpointError, make_agent, registry
 from tests.agent.fixtures import observation
 from tests.baselines.conftest import IMAGE_AGENTS, RL_AGENTS
-from trirelvla_agent.eval_agent import agent_entries, load_agent
+from trirelvla_agent.eval_agent import agent_entries, load_agent, shipped_weights
 from trirelvla_agent.policies.factory import available_agents
 
 ENTRY_POINT = "trirelvla_agent.eval_agent:agent_entries"
@@ -22,10 +22,15 @@ ENTRY_POINT = "trirelvla_agent.eval_agent:agent_entries"
 def test_a_factory_for_every_learned_agent():
     entries = agent_entries()
     assert set(entries) == set(available_agents()) == {"trirelvla", *IMAGE_AGENTS, *RL_AGENTS}
-    for entry in entries.values():
-        assert entry.requires_checkpoint is True
-        with pytest.raises(MissingCheckpointError, match="--checkpoint"):
-            entry.load_factory()(None)
+    for name, entry in entries.items():
+        shipped = shipped_weights(name)
+        assert entry.requires_checkpoint is (shipped is None)
+        if shipped is None:
+            with pytest.raises(MissingCheckpointError, match="--checkpoint"):
+                entry.load_factory()(None)
+        else:  # the weights that ship with the package stand in for --checkpoint
+            agent = entry.load_factory()(None)
+            assert agent.checkpoint == str(shipped) and agent.requires_checkpoint is False
     installed = {ep.value: ep for ep in importlib.metadata.entry_points(group=registry.ENTRY_POINT_GROUP)}
     assert installed[ENTRY_POINT].load() is agent_entries  # "trirelvla_agent.eval_agent:agent_entries" resolves
 
@@ -35,7 +40,8 @@ def test_image_agent_acts_like_its_policy(name, make_policy, tmp_path):
     policy, _ = make_policy(name)
     policy.eval().save_pretrained(tmp_path / "ckpt")
     agent = load_agent(name, str(tmp_path / "ckpt"))
-    assert (agent.name, agent.obs_mode, agent.privileged, agent.requires_checkpoint) == (name, "rgb", False, True)
+    want = (name, type(policy).obs_mode, False, True)
+    assert (agent.name, agent.obs_mode, agent.privileged, agent.requires_checkpoint) == want
     obs = observation()
     policy.reset()
     agent.reset()

@@ -12,9 +12,10 @@ from torch.utils.data import default_collate
 from tests.baselines.conftest import IMAGE_AGENTS
 
 FACTOR = 5.0
-STEPS = {"openvla": 100, "openvla-oft": 120, "diffusion-policy": 1000, "octo": 250, "semanticvla": 150, "cogvla": 150}
+STEPS = {"openvla": 100, "openvla-oft": 120, "diffusion-policy": 1000, "octo": 250, "semanticvla": 150, "cogvla": 150,
+         "cogact": 300, "spatialvla": 150, "coa-vla": 150}  # fmt: skip
 LR = {"diffusion-policy": 1e-3, "octo": 1e-3}
-SLOW = ("diffusion-policy", "octo", "openvla-oft")
+SLOW = ("diffusion-policy", "octo", "openvla-oft", "cogact", "spatialvla", "coa-vla")
 """Checks over ~1 minute on two shared cores (Octo: 12 s quiet, 545 s at load 13; OFT: 29 s / 244 s)."""
 FAST = [n for n in IMAGE_AGENTS if n not in SLOW]
 

@@ -1,14 +1,18 @@
 """`csot-train`: train any agent of `trirelvla_agent.policies`: on CSOT-Bench demo files (TriRelVLA in the
 stages of paper §4.2, the image baselines in one), or online from reward (the SB3 agents, on one task).
 
-    csot-train --agent trirelvla --data demos/*.hdf5 --preset tiny --stage all --steps 200 --output-dir runs/x
+    csot-train --agent trirelvla --data demos/*.hdf5 --preset tiny --steps 20000 --output-dir runs/x
+    csot-train --agent trirelvla --data ... --recipe paper --set siglip_path=... dinov2_path=... qwen3_path=...
     csot-train --agent sb3-ppo --task reach --steps 20000 --output-dir runs/ppo
     torchrun --nproc_per_node 2 -m trirelvla_agent.train.cli --agent trirelvla --data ... (data-parallel)
     csot-train --list-agents
 
-Stage defaults (learning rate, batch size, weight decay) come from the agent config's `stage_settings`
-(TriRelVLA: the paper's 1e-4/64, 2e-5/32, 1e-5/32); --lr / --batch-size override them for every stage.
---set FIELD=VALUE sets any field of the agent's config.
+Recipes (`trirelvla_agent.train.recipes`): `scratch` trains every module from the first step in one phase
+(the agent's scratch learning rate, warm-up, cosine decay, random-shift augmentation) and is what random
+backbones need; `paper` is the paper's staged freezing for pretrained backbones, with the stage defaults of the
+agent config's `stage_settings` (TriRelVLA: 1e-4/64, 2e-5/32, 1e-5/32); `auto` picks `paper` exactly when a
+pretrained backbone path is set or a single --stage is asked for. --lr / --batch-size override every phase's. --set FIELD=VALUE sets any field
+of the agent's config.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from csot_bench.cliargs import (
 from trirelvla_agent.policies.common.configuration import PolicyConfig
 from trirelvla_agent.policies.factory import available_agents, get_config_class, get_policy_class
 from trirelvla_agent.train.online import OnlineTrainConfig, train_online
+from trirelvla_agent.train.recipes import RECIPES, phases
 
 PROG = "csot-train"
 logger = logging.getLogger(PROG)
@@ -47,10 +52,18 @@ class TrainRunConfig:
     """Demo HDF5 files (written by csot-generate); needed by every agent that learns from demonstrations."""
     preset: str = "tiny"
     """Size preset of the agent's config (TriRelVLA: tiny, small, paper; the image baselines: tiny, small)."""
+    recipe: str = field(default="auto", metadata={"choices": RECIPES})
+    """Training recipe: scratch (random backbones, everything trains), paper (staged freezing), auto."""
     stage: str = field(default="all", metadata={"choices": ("1", "2", "3", "all")})
-    """Training stage(s) of an agent trained in stages (TriRelVLA: 1, 2, 3); the others have a single one."""
+    """Training stage(s) of the paper recipe for an agent trained in stages (TriRelVLA: 1, 2, 3)."""
     steps: int = 1000
-    """Optimizer steps per stage (online RL agents: environment steps)."""
+    """Optimizer steps per phase (online RL agents: environment steps)."""
+    shift_pad: int = 4
+    """Random-shift augmentation of the scratch recipe, in pixels (0: none)."""
+    warmup_steps: int | None = None
+    """Learning-rate warm-up of the scratch recipe (default: 5% of --steps, at most 500)."""
+    cache_dir: str | None = field(default=None, metadata={"metavar": "DIR"})
+    """Memory-mapped frame cache of the data (built on first use, reused after); None reads the HDF5 files."""
     batch_size: int | None = None
     """Global batch size (default: the stage's, from the agent config)."""
     lr: float | None = None
@@ -123,6 +136,12 @@ def train(run: TrainRunConfig) -> int:
     missing = [d for d in run.data if not Path(d).is_file()]
     if missing:
         raise UsageError(f"data files not found: {missing}")
+    try:
+        plan = phases(
+            run.recipe, config, tuple(policy_cls.stages), run.steps, run.stage, run.shift_pad, run.warmup_steps
+        )
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
 
     import torch
 
@@ -137,30 +156,30 @@ def train(run: TrainRunConfig) -> int:
         action_horizon=config.chunk_size,
         keys=policy.dataset_keys,  # available keys -> the ones this policy reads
         max_windows=run.max_windows,
+        cache_dir=run.cache_dir,
     )
     policy.set_normalization(dataset.stats)
+    dataset = policy.training_dataset(dataset)  # e.g. CoA-VLA's affordance targets
     if run.init_from:
         policy.load_weights(run.init_from)
-    if policy_cls.stages == (None,):
-        stages: list[int | None] = [None]
-    else:
-        stages = list(policy_cls.stages) if run.stage == "all" else [int(run.stage)]
     rank = dist_info()[0]
     final = None
-    for stage in stages:
-        settings = config.stage_settings(stage)
+    for phase in plan:
         cfg = TrainConfig(
             output_dir=run.output_dir,
             steps=run.steps,
-            batch_size=run.batch_size if run.batch_size is not None else settings.batch_size,
-            lr=run.lr if run.lr is not None else settings.lr,
-            weight_decay=settings.weight_decay,
+            batch_size=run.batch_size if run.batch_size is not None else phase.batch_size,
+            lr=run.lr if run.lr is not None else phase.lr,
+            weight_decay=phase.weight_decay,
             seed=run.seed,
             num_workers=run.num_workers,
             log_every=run.log_every,
             save_every=run.save_every,
             resume=run.resume,
-            stage=stage,
+            stage=phase.stage,
+            warmup_steps=phase.warmup_steps,
+            schedule=phase.schedule,
+            shift_pad=phase.shift_pad,
         )
         final = train_stage(policy, dataset, cfg)
     if rank == 0:

@@ -24,7 +24,9 @@ from torch.utils.data import DataLoader, Dataset, Sampler
 from tqdm.auto import tqdm
 
 from trirelvla_agent.policies.common.pretrained import PreTrainedPolicy
+from trirelvla_agent.train.augment import RandomShift
 from trirelvla_agent.train.checkpoint import STATE_FILE, latest_checkpoint, load_training_state, save_training_state
+from trirelvla_agent.train.recipes import Phase, learning_rate
 
 logger = logging.getLogger(__name__)
 
@@ -56,9 +58,19 @@ class TrainConfig:
     resume: bool = False
     """Continue from the stage's latest checkpoint if there is one."""
     stage: int | None = None
-    """Training stage passed to `policy.set_stage` (None: the policy has a single stage)."""
+    """Training stage passed to `policy.set_stage` (None: no freezing, every module trains)."""
+    warmup_steps: int = 0
+    """Steps of linear learning-rate warm-up."""
+    schedule: str = "constant"
+    """Learning-rate schedule after warm-up: `constant`, or `cosine` (to lr / 10 at the last step)."""
+    shift_pad: int = 0
+    """Random-shift augmentation of every camera in pixels (0: none); see `augment.RandomShift`."""
 
     def __post_init__(self) -> None:
+        if self.schedule not in ("constant", "cosine"):
+            raise ValueError(f"schedule={self.schedule!r}: expected 'constant' or 'cosine'")
+        if self.warmup_steps < 0 or self.shift_pad < 0:
+            raise ValueError(f"warmup_steps={self.warmup_steps}, shift_pad={self.shift_pad}: must be >= 0")
         for name in ("steps", "batch_size", "log_every", "save_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}={getattr(self, name)}: must be >= 1")
@@ -140,9 +152,16 @@ def train_stage(policy: PreTrainedPolicy, dataset: Dataset, cfg: TrainConfig) ->
     metrics_path = stage_dir / "metrics.jsonl"
     if rank == 0:
         stage_dir.mkdir(parents=True, exist_ok=True)
+    phase = Phase(cfg.stage, cfg.lr, cfg.batch_size, cfg.weight_decay, cfg.warmup_steps, cfg.schedule, cfg.shift_pad)
+    shift = RandomShift(cfg.shift_pad)
     while step < cfg.steps:
         loader = DataLoader(dataset, batch_size=per_rank, sampler=sampler, num_workers=cfg.num_workers, drop_last=True)
         for batch in loader:
+            for group in opt.param_groups:
+                group["lr"] = learning_rate(phase, step, cfg.steps)
+            if cfg.shift_pad:  # seeded by (seed, rank, step): a resumed run draws the same shifts
+                gen = torch.Generator().manual_seed((cfg.seed * 1_000_003 + rank) * 10_000_019 + step)
+                batch = shift(batch, gen)
             loss, logs = model(batch)
             opt.zero_grad(set_to_none=True)
             loss.backward()
@@ -150,6 +169,7 @@ def train_stage(policy: PreTrainedPolicy, dataset: Dataset, cfg: TrainConfig) ->
                 logs["grad_norm"] = float(torch.nn.utils.clip_grad_norm_(params, cfg.grad_clip))
             opt.step()
             _unwrap(model).after_optimizer_step()
+            logs["lr"] = opt.param_groups[0]["lr"]
             step += 1
             bar.update(1)
             if rank == 0 and (step % cfg.log_every == 0 or step == cfg.steps):

@@ -136,6 +136,8 @@ class PolicyConfig:
     """Named ablation -> its field values (`csot-train --ablation NAME`)."""
     state_fields: ClassVar[tuple[str, ...]] = ()
     """Fields that training sets (not the user); ignored when a given config is compared with a checkpoint's."""
+    scratch_lr: ClassVar[float] = 3e-4
+    """Peak learning rate of the `scratch` recipe (random backbones, every module trained; see train.recipes)."""
 
     preset: str = "tiny"
     """Size preset the config came from (one of `presets`)."""

@@ -106,6 +106,11 @@ class PreTrainedPolicy(nn.Module, abc.ABC):
     def after_optimizer_step(self) -> None:
         """Called by the trainer after each optimizer step."""
 
+    def training_dataset(self, dataset: Any) -> Any:
+        """The dataset the trainer draws from, given the demo windows (a policy may add training-only targets
+        derived from privileged demo data; evaluation never sees them). Default: the windows as they are."""
+        return dataset
+
     # ---- learning online (learns_online True) ----
     def learn(self: P) -> P:
         """Train in the environment, from reward."""

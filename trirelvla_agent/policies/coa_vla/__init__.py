@@ -1,0 +1,1 @@
+"""CoA-VLA baseline: a chain of affordances (object, grasp, spatial, movement) conditions the action policy."""
