@@ -3,7 +3,8 @@
 #
 #   bash scripts/train_agents.sh data                      # 700 expert demos with depth (4 x 25 per task), 7-10 min
 #   bash scripts/train_agents.sh train AGENT SEED [STEPS]  # csot-train --recipe scratch, batch 32, resumable
-#   bash scripts/train_agents.sh export AGENT SEED [DIR]   # fp16 weights (default: trirelvla_agent/weights/AGENT/)
+#   bash scripts/train_agents.sh export AGENT SEED [DIR]   # fp16 weights (default: trirelvla_agent/weights/AGENT/),
+#                                                          # re-planning after 4 actions of each chunk of 8
 #   bash scripts/train_agents.sh row AGENT [DIR]           # leaderboard row: 30 episodes of every list, 2 workers
 #   bash scripts/train_agents.sh bars AGENT [DIR]          # every episode of the four train lists
 #
@@ -32,7 +33,8 @@ case "${1:-}" in
       --batch-size 32 --seed "$seed" --cache-dir "$DATA/cache" --save-every 1000 --log-every 50 \
       --output-dir "runs/train/$agent-s$seed" --resume ;;
   export)
-    .venv/bin/python -m trirelvla_agent.train.export "runs/train/$2-s$3" --agent "$2" ${4:+--out "$4"} ;;
+    .venv/bin/python -m trirelvla_agent.train.export "runs/train/$2-s$3" --agent "$2" ${4:+--out "$4"} \
+      --n-action-steps 4 ;;
   row)
     name=$(basename "${3:-$2}")
     .venv/bin/csot-eval --agent "$2" ${3:+--checkpoint "$3"} --suite all --split all --episodes 30 --num-envs 2 \

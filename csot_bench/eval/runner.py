@@ -26,7 +26,9 @@ from csot_bench.parallel import single_threaded_children
 
 log = logging.getLogger(__name__)
 
-WEIGHT_SUFFIXES = (".safetensors", ".pt", ".pth", ".bin", ".ckpt", ".npz", ".npy", ".h5", ".onnx")
+WEIGHT_SUFFIXES = (".safetensors", ".pt", ".pth", ".bin", ".ckpt", ".npz", ".npy", ".h5", ".onnx", ".json")
+"""Files hashed as a checkpoint's: weights, and the JSON beside them (config, normalisation statistics), which
+decide what the weights do (e.g. how many actions of a chunk run before re-planning)."""
 
 
 class ConfigMismatchError(ValueError):
@@ -34,7 +36,8 @@ class ConfigMismatchError(ValueError):
 
 
 def checkpoint_hash(path: str | None) -> str | None:
-    """sha256 over the checkpoint's weight files (relative name and bytes, sorted); all files if none match."""
+    """sha256 over the checkpoint's weight and JSON files (relative name and bytes, sorted); all files if none
+    match."""
     if path is None:
         return None
     if os.path.isfile(path):

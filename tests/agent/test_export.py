@@ -50,3 +50,9 @@ def test_n_action_steps_is_an_inference_override(make_policy, tmp_path):
     assert len(calls) == 2  # a new chunk every 4 actions
     with pytest.raises(ValueError, match="n_action_steps='9'"):
         eval_agent.load_agent("trirelvla", str(tmp_path / "src"), n_action_steps="9")
+
+
+def test_export_can_set_the_replanning_interval(make_policy, tmp_path):
+    make_policy().save_pretrained(tmp_path / "src")
+    dst = export(tmp_path / "src", "trirelvla", tmp_path / "out", n_action_steps=4)
+    assert eval_agent.load_agent("trirelvla", str(dst)).policy.config.n_action_steps == 4

@@ -22,6 +22,11 @@ def test_learned_rows_must_name_weights_that_match(tmp_path):
     weights_check(_row("trirelvla", str(tmp_path / "elsewhere"), good))  # not present here: not judged
     with pytest.raises(SubmissionError, match="names no weights"):
         weights_check(_row("trirelvla", str(ckpt), None))
+    (ckpt / "config.json").write_text('{"n_action_steps": 2}')  # the config decides what the weights do
+    with pytest.raises(SubmissionError, match="re-measure the row"):
+        weights_check(_row("trirelvla", str(ckpt), good))
+    (ckpt / "config.json").write_text("{}")
+    weights_check(_row("trirelvla", str(ckpt), good))
     (ckpt / "model.safetensors").write_bytes(b"other weights")
     with pytest.raises(SubmissionError, match="re-measure the row"):
         weights_check(_row("trirelvla", str(ckpt), good))

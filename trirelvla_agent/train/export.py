@@ -1,7 +1,7 @@
 """Export a trained checkpoint as the weights that ship with the package (or sit beside a leaderboard row).
 
     python -m trirelvla_agent.train.export runs/trirelvla-s0 --agent trirelvla            # -> weights/trirelvla/
-    python -m trirelvla_agent.train.export runs/x/train/final --agent openvla-oft --out DIR
+    python -m trirelvla_agent.train.export runs/x/train/final --agent openvla-oft --out DIR --n-action-steps 4
 
 The learned parameters are stored as float16 (half the bytes); buffers (normalisation statistics, noise
 schedules) stay float32. The checkpoint's config.json and extra files (normalization.json, a LoRA adapter) are
@@ -12,6 +12,7 @@ row names the hash of the weights it was measured with.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 import torch
@@ -22,10 +23,15 @@ from trirelvla_agent.policies.common.pretrained import WEIGHTS_FILE
 from trirelvla_agent.policies.factory import get_policy_class
 
 
-def export(checkpoint: str | Path, agent: str, out: str | Path | None = None) -> Path:
-    """Write `checkpoint` (a checkpoint or csot-train output folder) of `agent` as fp16 weights into `out`."""
+def export(
+    checkpoint: str | Path, agent: str, out: str | Path | None = None, n_action_steps: int | None = None
+) -> Path:
+    """Write `checkpoint` (a checkpoint or csot-train output folder) of `agent` as fp16 weights into `out`,
+    with `n_action_steps` (actions of a chunk run before re-planning, an inference setting) set if given."""
     src = resolve_checkpoint(checkpoint)
     policy = get_policy_class(agent).from_pretrained(src)
+    if n_action_steps is not None:
+        policy.config = dataclasses.replace(policy.config, n_action_steps=n_action_steps)
     dst = Path(out) if out is not None else WEIGHTS_DIR / agent
     policy.save_pretrained(dst)  # config.json and the extras
     params = {n for n, _ in policy.named_parameters()}
@@ -43,8 +49,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("checkpoint", help="checkpoint folder, or a csot-train output folder (its last final/)")
     p.add_argument("--agent", required=True, help="agent name the checkpoint belongs to")
     p.add_argument("--out", default=None, help="destination folder (default: the package's weights/<agent>/)")
+    p.add_argument("--n-action-steps", type=int, default=None, help="actions of a chunk run before re-planning")
     args = p.parse_args(argv)
-    print(export(args.checkpoint, args.agent, args.out))
+    print(export(args.checkpoint, args.agent, args.out, args.n_action_steps))
     return 0
 
 
