@@ -25,19 +25,16 @@ import os
 import shutil
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
-
-if TYPE_CHECKING:
-    from csot_bench.data.reader import DemoReader
 
 CACHE_VERSION = "csot-frame-cache-v1"
 HALF_SUFFIXES = ("_depth",)
 """Keys stored as float16."""
 
 
-def _sources(reader: DemoReader) -> list[dict]:
+def _sources(reader: Any) -> list[dict]:
     out = []
     for path in reader.paths:
         st = os.stat(path)
@@ -50,7 +47,9 @@ def _stored_dtype(key: str, dtype: np.dtype) -> np.dtype:
 
 
 class FrameCache:
-    """Read-only memory maps of the frames of `keys` (see the module docstring); pickles as its folder name."""
+    """Read-only memory maps of the frames of `keys` (see the module docstring); pickles as its folder name.
+
+    `reader` arguments are `csot_bench.data.reader.DemoReader`s (which import this module, not the reverse)."""
 
     def __init__(self, directory: str | os.PathLike, keys: Sequence[str], offsets: np.ndarray) -> None:
         self.directory = Path(directory)
@@ -59,7 +58,7 @@ class FrameCache:
         self._arrays: dict[str, np.ndarray] = {}
 
     @classmethod
-    def open_or_build(cls, reader: DemoReader, directory: str | os.PathLike, keys: Sequence[str]) -> FrameCache:
+    def open_or_build(cls, reader: Any, directory: str | os.PathLike, keys: Sequence[str]) -> FrameCache:
         """The cache of `reader`'s files in `directory`, built (or rebuilt if stale or lacking a key) first."""
         directory = Path(directory)
         keys = [k for k in keys if k != "proprio"]  # the reader holds proprio in memory already
@@ -83,7 +82,7 @@ class FrameCache:
         return meta if meta.get("version") == CACHE_VERSION else None
 
     @staticmethod
-    def build(reader: DemoReader, directory: str | os.PathLike, keys: Sequence[str]) -> None:
+    def build(reader: Any, directory: str | os.PathLike, keys: Sequence[str]) -> None:
         """Decode every frame of `keys` from `reader`'s files into a fresh cache folder `directory`."""
         directory = Path(directory)
         lengths = np.array([d.num_samples for d in reader.demos], dtype=np.int64)
