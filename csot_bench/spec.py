@@ -16,7 +16,7 @@ from typing import Any
 
 from csot_bench import spec_check as check
 from csot_bench.factors import pools
-from csot_bench.suites import get_suite, suite_names
+from csot_bench.suites import Suite, get_suite, suite_names
 
 SPEC_VERSION = "csot-episode-v0"
 ROLES = ("target", "reference", "distractor")
@@ -147,13 +147,10 @@ def _names(cls) -> tuple[list[str], list[str]]:
     return [f.name for f in fs], [f.name for f in fs if f.default is not dataclasses.MISSING]
 
 
-def validate(data: dict[str, Any]) -> None:
-    """Check every field of an episode spec's dict against its pool and range (`csot_bench.factors.pools`, the
-    suite table, the table regions above); raise ValueError naming the field path (`objects[1].size[2]`), the
-    value and what is allowed. Task-specific rules (the task's relations and reference) are checked by
-    `check_task` where the task table is at hand."""
-    check.fields("", data, *_names(EpisodeSpec))
-    check.choice("suite", data["suite"], suite_names(external=False))
+def check_episode_head(data: dict[str, Any], external: bool) -> Suite:
+    """Check the fields every episode has, core or external: `suite` (of that kind), `split`, `level` (0 for
+    train) and `task` (one of the suite's for that split and level); returns the suite."""
+    check.choice("suite", data["suite"], suite_names(external=external))
     check.choice("split", data["split"], pools.SPLITS)
     if data["split"] == "train":
         check.integer("level", data["level"], 0, 0)
@@ -161,6 +158,16 @@ def validate(data: dict[str, Any]) -> None:
         check.choice("level", data["level"], pools.LEVELS)
     suite = get_suite(data["suite"])
     check.choice("task", data["task"], suite.tasks(data["split"], data["level"]))
+    return suite
+
+
+def validate(data: dict[str, Any]) -> None:
+    """Check every field of an episode spec's dict against its pool and range (`csot_bench.factors.pools`, the
+    suite table, the table regions above); raise ValueError naming the field path (`objects[1].size[2]`), the
+    value and what is allowed. Task-specific rules (the task's relations and reference) are checked by
+    `check_task` where the task table is at hand."""
+    check.fields("", data, *_names(EpisodeSpec))
+    suite = check_episode_head(data, external=False)
     relations = [None, *pools.SPATIAL_RELATIONS, *pools.RECEPTACLE_POOLS]
     check.choice("relation", data["relation"], relations)
     check.text("instruction", data["instruction"])

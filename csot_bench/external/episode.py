@@ -15,8 +15,7 @@ from typing import Any
 from csot_bench import spec_check as check
 from csot_bench.external.scene_factors import DistractorSpec, SceneFactors
 from csot_bench.factors import pools
-from csot_bench.spec import validate_scene
-from csot_bench.suites import get_suite, suite_names
+from csot_bench.spec import check_episode_head, validate_scene
 
 EXTERNAL_SPEC_VERSION = "csot-external-episode-v0"
 
@@ -76,14 +75,7 @@ def validate(data: dict[str, Any]) -> None:
     does; raise ValueError naming the field path (`scene.distractors[0].rgb[1]`), the value and what is allowed.
     Distractor positions are in the simulator's own frame: they are only checked to be finite here."""
     check.fields("", data, [f.name for f in fields(ExternalEpisode)], ["version"])
-    check.choice("suite", data["suite"], suite_names(external=True))
-    check.choice("split", data["split"], pools.SPLITS)
-    if data["split"] == "train":
-        check.integer("level", data["level"], 0, 0)
-    else:
-        check.choice("level", data["level"], pools.LEVELS)
-    suite = get_suite(data["suite"])
-    check.choice("task", data["task"], suite.tasks(data["split"], data["level"]))
+    suite = check_episode_head(data, external=True)
     check.text("instruction", data["instruction"])
     check.integer("native_seed", data["native_seed"], 0, 2**31 - 1)
     check.integer("seed", data["seed"], -1)

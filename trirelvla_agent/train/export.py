@@ -12,15 +12,13 @@ row names the hash of the weights it was measured with.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 from pathlib import Path
 
 import torch
 from safetensors.torch import save_file
 
-from trirelvla_agent.eval_agent import WEIGHTS_DIR, resolve_checkpoint
+from trirelvla_agent.eval_agent import WEIGHTS_DIR, load_agent
 from trirelvla_agent.policies.common.pretrained import WEIGHTS_FILE
-from trirelvla_agent.policies.factory import get_policy_class
 
 
 def export(
@@ -28,10 +26,8 @@ def export(
 ) -> Path:
     """Write `checkpoint` (a checkpoint or csot-train output folder) of `agent` as fp16 weights into `out`,
     with `n_action_steps` (actions of a chunk run before re-planning, an inference setting) set if given."""
-    src = resolve_checkpoint(checkpoint)
-    policy = get_policy_class(agent).from_pretrained(src)
-    if n_action_steps is not None:
-        policy.config = dataclasses.replace(policy.config, n_action_steps=n_action_steps)
+    loaded = load_agent(agent, str(checkpoint), n_action_steps=n_action_steps)  # resolves and checks both
+    policy, src = loaded.policy, Path(loaded.checkpoint)
     dst = Path(out) if out is not None else WEIGHTS_DIR / agent
     policy.save_pretrained(dst)  # config.json and the extras
     params = {n for n, _ in policy.named_parameters()}

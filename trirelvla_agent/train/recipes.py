@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from trirelvla_agent.policies.common.configuration import PolicyConfig
@@ -95,8 +96,6 @@ def phases(
 
 def learning_rate(phase: Phase, step: int, steps: int) -> float:
     """The learning rate of optimizer step `step` (0-based) of a phase of `steps` steps."""
-    import math
-
     if step < phase.warmup_steps:
         return phase.lr * (step + 1) / phase.warmup_steps
     if phase.schedule == "constant":

@@ -16,6 +16,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from trirelvla_agent.policies.common.backbones import build_dinov2, build_siglip
+from trirelvla_agent.policies.common.geometry import FourierPosition3D, patch_centres_camera
 from trirelvla_agent.policies.trirelvla.configuration_trirelvla import TriRelVLAConfig
 
 _SIGLIP_MEAN, _SIGLIP_STD = (0.5, 0.5, 0.5), (0.5, 0.5, 0.5)
@@ -31,31 +32,11 @@ def patch_centres_world(depth: torch.Tensor, K: torch.Tensor, T_wc: torch.Tensor
     Returns:
         (B, V * grid * grid, 3), row-major over the grid of each view, views concatenated.
     """
-    B, V, H, W = depth.shape
-    z = F.adaptive_avg_pool2d(depth.reshape(B * V, 1, H, W), grid).reshape(B, V, grid * grid)  # (B, V, P)
-    idx = torch.arange(grid, device=depth.device, dtype=depth.dtype)
-    u = ((idx + 0.5) * W / grid - 0.5).repeat(grid)  # (P,) column coordinate of each patch centre
-    v = ((idx + 0.5) * H / grid - 0.5).repeat_interleave(grid)  # (P,) row coordinate
-    fx, fy = K[..., 0, 0, None], K[..., 1, 1, None]  # (B, V, 1)
-    cx, cy = K[..., 0, 2, None], K[..., 1, 2, None]
-    p_cam = torch.stack([(u - cx) / fx * z, (v - cy) / fy * z, z], dim=-1)  # (B, V, P, 3)
+    B, V = depth.shape[:2]
+    p_cam = patch_centres_camera(depth, K, grid)  # (B, V, P, 3)
     R, t = T_wc[..., :3, :3], T_wc[..., :3, 3]
     p_world = torch.einsum("bvij,bvpj->bvpi", R, p_cam) + t[:, :, None, :]  # (B, V, P, 3)
     return p_world.reshape(B, V * grid * grid, 3)
-
-
-class FourierPosition3D(nn.Module):
-    """Embeds world xyz (m) with sin/cos features and an MLP: (..., 3) -> (..., D)."""
-
-    def __init__(self, dim: int, n_freq: int = 6) -> None:
-        super().__init__()
-        self.register_buffer("freqs", (2.0 ** torch.arange(n_freq)) * math.pi, persistent=False)
-        self.mlp = nn.Sequential(nn.Linear(3 + 6 * n_freq, dim), nn.GELU(), nn.Linear(dim, dim))
-
-    def forward(self, xyz: torch.Tensor) -> torch.Tensor:
-        ang = xyz[..., None] * self.freqs  # (..., 3, n_freq)
-        feats = torch.cat([xyz, ang.sin().flatten(-2), ang.cos().flatten(-2)], dim=-1)
-        return self.mlp(feats)
 
 
 class VisualFusion(nn.Module):
