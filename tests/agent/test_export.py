@@ -56,3 +56,12 @@ def test_export_can_set_the_replanning_interval(make_policy, tmp_path):
     make_policy().save_pretrained(tmp_path / "src")
     dst = export(tmp_path / "src", "trirelvla", tmp_path / "out", n_action_steps=4)
     assert eval_agent.load_agent("trirelvla", str(dst)).policy.config.n_action_steps == 4
+
+
+def test_exported_bytes_do_not_depend_on_the_run(make_policy, tmp_path):
+    make_policy().save_pretrained(tmp_path / "src")
+    contents = {
+        (export(tmp_path / "src", "trirelvla", tmp_path / f"out{i}") / "model.safetensors").read_bytes()
+        for i in range(4)
+    }
+    assert len(contents) == 1  # the header's metadata has one entry: no map order to vary

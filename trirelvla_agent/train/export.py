@@ -18,7 +18,7 @@ import torch
 from safetensors.torch import save_file
 
 from trirelvla_agent.eval_agent import WEIGHTS_DIR, load_agent
-from trirelvla_agent.policies.common.pretrained import WEIGHTS_FILE
+from trirelvla_agent.policies.common.pretrained import WEIGHTS_FILE, WEIGHTS_METADATA
 
 
 def export(
@@ -27,7 +27,7 @@ def export(
     """Write `checkpoint` (a checkpoint or csot-train output folder) of `agent` as fp16 weights into `out`,
     with `n_action_steps` (actions of a chunk run before re-planning, an inference setting) set if given."""
     loaded = load_agent(agent, str(checkpoint), n_action_steps=n_action_steps)  # resolves and checks both
-    policy, src = loaded.policy, Path(loaded.checkpoint)
+    policy = loaded.policy
     dst = Path(out) if out is not None else WEIGHTS_DIR / agent
     policy.save_pretrained(dst)  # config.json and the extras
     params = {n for n, _ in policy.named_parameters()}
@@ -35,7 +35,7 @@ def export(
         k: (v.detach().to(torch.float16) if k in params and v.is_floating_point() else v.detach()).contiguous().cpu()
         for k, v in policy.weights_state_dict().items()
     }
-    save_file(state, str(dst / WEIGHTS_FILE), metadata={"format": "pt", "agent": policy.name, "source": src.name})
+    save_file(state, str(dst / WEIGHTS_FILE), metadata=WEIGHTS_METADATA)
     return dst
 
 

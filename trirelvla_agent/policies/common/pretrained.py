@@ -34,6 +34,10 @@ from trirelvla_agent.policies.common.configuration import PolicyConfig
 logger = logging.getLogger(__name__)
 
 WEIGHTS_FILE, CONFIG_FILE = "model.safetensors", "config.json"
+WEIGHTS_METADATA = {"format": "pt"}
+"""The safetensors header's metadata: a single entry, because the library writes several in a random order, and
+the bytes of a weights file (their sha256 names the weights of a leaderboard row) must not depend on the run that
+wrote them. The agent is named by config.json's `architecture`."""
 
 P = TypeVar("P", bound="PreTrainedPolicy")
 
@@ -138,7 +142,7 @@ class PreTrainedPolicy(nn.Module, abc.ABC):
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         state = {k: v.detach().contiguous().cpu() for k, v in self.weights_state_dict().items()}
-        save_file(state, str(d / WEIGHTS_FILE), metadata={"format": "pt", "agent": self.name})
+        save_file(state, str(d / WEIGHTS_FILE), metadata=WEIGHTS_METADATA)
         (d / CONFIG_FILE).write_text(self.config.to_json())
         self.save_extras(d)
         return d
