@@ -12,17 +12,30 @@ replaced by a uniform guess. They measure how much of a success rate the scene a
   basket for "inside"); stack a stack base (block, canister, disc); place-beside and push a reference that is an
   object, not a receptacle. A scene without a reference allows only reach and lift.
 
-Chance levels (`chance_level`), given the experts' success rates and that outcomes of different goals exclude
-each other (the relations' +-30-degree sectors are disjoint; the place, push, reach and lift predicates differ):
-- relation-blind: expert success x 1 / number of the task's relations (1/4 for place-beside and push).
-- instruction-blind: the sum over the guesses that meet the instruction of P(guess) x the guessed expert's
-  success, P(task, relation) = 1 / number of allowed tasks x 1 / number of that task's allowed relations. A guess
-  meets the instruction when it equals it, and also when it is push with the instructed relation for a
-  place-beside instruction (a push's end state meets place-beside's predicate). A lift scene has no reference, so
-  its guesses are reach and lift only (no pick-and-place expert, which would hold the target up on its way).
-  E.g. on a train scene: reach and lift 1/2, place-on and place-in 1/3 (reach, lift, the place task), stack 1/5,
-  place-beside 1/8 or 1/10 and push 1/16 or 1/20 (without or with stack allowed by the reference), with every
-  expert at 100%.
+Chance levels (`chance_level`) come from a cross-success table: rate[(guess, instructed)] is the fraction of
+episodes of the instructed task on which the guessed task's expert, run in that scene with the guessed goal (as the
+agents do: `dataclasses.replace(episode, task=guess, relation=guess_relation)`) while the env judges the instructed
+task, ends in the instructed task's success. The diagonal (task, task) is the expert's own success. The episode
+ends at the first step at which the instruction's predicate holds, so what a guessed expert passes through counts,
+not only where it ends: the lift expert, still on the target while its fingers close, meets a reach; a push route
+goes around the reference in legs, the target resting between them, possibly in the sector of a relation other than
+the guessed one; a push's end state may meet place-beside. A guessed task that could have taken the instructed
+relation but took another is its own row, "<task> (other relation)" (`cross_key`). The table is measured
+(`python -m csot_bench.audit.cross_success` prints it and both chance levels), never assumed:
+- relation-blind: 1 / n x rate(task, task) + (n - 1) / n x rate(task (other relation), task), n the number of the
+  task's relations (4 for place-beside and push; tasks with one relation need only the diagonal).
+- instruction-blind: the sum over the guesses (task, relation) the scene allows of P(task, relation) x
+  rate(cross_key(guess), instructed), P(task, relation) = 1 / number of allowed tasks x 1 / number of that task's
+  allowed relations. E.g. a reach or lift scene has no reference, so it draws reach and lift only: a reach
+  instruction's chance is 1/2 x rate(reach, reach) + 1/2 x rate(lift, reach), not the 1/2 of the exact guess alone.
+Where an off-diagonal entry a guess needs is missing, `cross_rate` raises ValueError naming the pair: no pair that
+can be drawn is exempt, since no instruction's predicate excludes every state another expert passes through (the
+relations' +-30-degree sectors are disjoint, yet a push crosses them; a fumbled grasp can knock the target
+anywhere), so a rate of 0 is a measurement too. The pairs that need no entry are never drawn, and that is
+provable from what scenes allow: a reach or lift scene draws no task with a reference; the receptacles of place-on
+(plate, tray, board) and of place-in (bin, basket) are neither stack bases nor objects, so place-on and place-in
+are drawn on their own scenes only (never beside stack, place-beside or push, nor each other), and the stack,
+place-beside and push scenes draw no place-on or place-in guess.
 """
 
 from __future__ import annotations
@@ -75,34 +88,82 @@ def guesses(episode) -> dict[tuple[str, str | None], float]:
     return {(t, r): 1.0 / len(options) / len(rs) for t, rs in options.items() for r in rs}
 
 
-def meets(guess: tuple[str, str | None], episode) -> bool:
-    """Whether the expert of `guess`, when it succeeds, also meets the instruction of `episode` (see the module
-    docstring)."""
+OTHER_RELATION = " (other relation)"
+"""Suffix of a guessed task's row in the cross-success table when it could have taken the instructed relation but
+took another (`cross_key`)."""
+
+CrossTable = Mapping[tuple[str, str], float]
+"""(guess, instructed) -> rate: the fraction of the instructed task's episodes whose instruction the guessed expert
+meets (see the module docstring); guess is a task name, with OTHER_RELATION for a relation other than the
+instructed one."""
+
+
+def cross_key(guess: tuple[str, str | None], episode) -> tuple[str, str]:
+    """The cross-success table's key of playing `guess` (task, relation) on `episode`: (guessed task, instructed
+    task), the guessed task marked OTHER_RELATION when the instructed relation is one of its relations but the
+    guess took another."""
     task, relation = guess
-    if (task, relation) == (episode.task, episode.relation):
-        return True
-    return episode.task == "place-beside" and (task, relation) == ("push", episode.relation)
+    if relation != episode.relation and episode.relation in _tasks()[task].relations:
+        return task + OTHER_RELATION, episode.task
+    return task, episode.task
 
 
-def _rate(expert_success: float | Mapping[str, float], task: str) -> float:
+def cross_rate(expert_success: float | Mapping, key: tuple[str, str]) -> float:
+    """The rate of `key` (`cross_key`) in `expert_success`: a cross table (`CrossTable`), a task -> rate mapping of
+    the experts' own success, one rate for every expert, or a mapping holding both kinds of keys. The diagonal
+    (task, task) falls back to the task's own rate; a missing off-diagonal entry raises ValueError (it is measured,
+    never assumed to be 0)."""
+    guess, instructed = key
+    if isinstance(expert_success, Mapping) and key in expert_success:
+        return float(expert_success[key])
+    if guess == instructed:
+        return _rate(expert_success, guess)
+    raise ValueError(
+        f"no cross-success rate of the {guess!r} expert on {instructed!r} instructions: pass it as "
+        f"expert_success[({guess!r}, {instructed!r})] (measure it with `python -m csot_bench.audit.cross_success`)"
+    )
+
+
+def _rate(expert_success: float | Mapping, task: str) -> float:
     if not isinstance(expert_success, Mapping):
         return float(expert_success)
     if task not in expert_success:
-        raise ValueError(f"no expert success rate for task {task!r} (given: {sorted(expert_success)})")
+        raise ValueError(
+            f"no expert success rate for task {task!r}: give expert_success[{task!r}] or "
+            f"expert_success[({task!r}, {task!r})] (given: {sorted(map(str, expert_success))})"
+        )
     return float(expert_success[task])
 
 
-def episode_chance(agent: str, episode, expert_success: float | Mapping[str, float] = 1.0) -> float:
-    """Expected success of blind baseline `agent` on `episode`, given the experts' success rates (one for all, or
-    task -> rate)."""
+def relation_guesses(episode) -> dict[tuple[str, str | None], float]:
+    """(task, relation) -> probability that `scripted-relation-blind` plays it on `episode`."""
+    relations = _tasks()[episode.task].relations
+    return {(episode.task, r): 1.0 / len(relations) for r in relations}
+
+
+def guess_weights(agent: str, episode) -> dict[tuple[str, str], float]:
+    """Cross-table key (`cross_key`) -> probability that blind baseline `agent` plays a guess of that key on
+    `episode`; its chance there is the sum of weight x rate."""
     if agent == RelationBlindAgent.name:
-        return _rate(expert_success, episode.task) / len(_tasks()[episode.task].relations)
-    if agent == InstructionBlindAgent.name:
-        return sum(p * _rate(expert_success, g[0]) for g, p in guesses(episode).items() if meets(g, episode))
-    raise ValueError(f"no chance level for agent {agent!r}; valid: {[a.name for a in BLIND_AGENTS]}")
+        drawn = relation_guesses(episode)
+    elif agent == InstructionBlindAgent.name:
+        drawn = guesses(episode)
+    else:
+        raise ValueError(f"no chance level for agent {agent!r}; valid: {[a.name for a in BLIND_AGENTS]}")
+    weights: dict[tuple[str, str], float] = {}
+    for guess, p in drawn.items():
+        key = cross_key(guess, episode)
+        weights[key] = weights.get(key, 0.0) + p
+    return weights
 
 
-def chance_level(agent: str, episodes: Iterable, expert_success: float | Mapping[str, float] = 1.0) -> float:
+def episode_chance(agent: str, episode, expert_success: float | Mapping = 1.0) -> float:
+    """Expected success of blind baseline `agent` on `episode`: the sum over its guesses of their probability x
+    their cross-success rate (`cross_rate` of `expert_success`: a cross table, task -> own rate, or one rate)."""
+    return sum(w * cross_rate(expert_success, key) for key, w in guess_weights(agent, episode).items())
+
+
+def chance_level(agent: str, episodes: Iterable, expert_success: float | Mapping = 1.0) -> float:
     """Expected success rate of blind baseline `agent` over an episode list (the mean of `episode_chance`)."""
     values = [episode_chance(agent, e, expert_success) for e in episodes]
     if not values:
