@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerate the demonstrations and train learned agents with the from-scratch recipe at one sample budget.
 #
-#   bash scripts/train_agents.sh data                      # 700 expert demos with depth (4 x 25 per task), 7-10 min
+#   bash scripts/train_agents.sh data                      # 700 expert demos with depth (4 x 25 per task) + 35
+#                                                          # held-out ones, 10-20 min
 #   bash scripts/train_agents.sh train AGENT SEED [STEPS]  # csot-train --recipe scratch, batch 32, resumable
 #   bash scripts/train_agents.sh export AGENT SEED [DIR]   # fp16 weights (default: trirelvla_agent/weights/AGENT/),
 #                                                          # re-planning after 4 actions of each chunk of 8
@@ -18,7 +19,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export MUJOCO_GL=${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
-DATA=${DATA:-data/v1}
+DATA=${DATA:-data/v2}
 STEPS_DEFAULT=8000
 
 case "${1:-}" in
@@ -26,7 +27,10 @@ case "${1:-}" in
     for seed in 0 1 2 3; do
       .venv/bin/csot-generate --suite scene --split train --episodes-per-task 25 --depth --workers 2 \
         --seed "$seed" --no-progress --out "$DATA/scene_train_s$seed.hdf5"
-    done ;;
+    done
+    # held-out demos (no run trains on them) for `python -m trirelvla_agent.train.heldout`
+    .venv/bin/csot-generate --suite scene --split train --episodes-per-task 5 --depth --workers 2 --seed 100 \
+      --no-progress --out "$DATA/heldout_s100.hdf5" ;;
   train)
     agent=$2 seed=$3 steps=${4:-$STEPS_DEFAULT}
     .venv/bin/csot-train --agent "$agent" --data "$DATA"/scene_train_s?.hdf5 --recipe scratch --steps "$steps" \
@@ -39,7 +43,7 @@ case "${1:-}" in
     name=$(basename "${3:-$2}")
     .venv/bin/csot-eval --agent "$2" ${3:+--checkpoint "$3"} --suite all --split all --episodes 30 --num-envs 2 \
       --no-progress --out "runs/eval/$name" --submit "leaderboards/submissions/$name.json" \
-      --notes "30 episodes of every v1 list (every len/30-th), 2 worker processes; scratch recipe, 8,000 steps x batch 32; measured by csot-eval, not typed in" ;;
+      --notes "30 episodes of every v2 list (every len/30-th), 2 worker processes; scratch recipe, 8,000 steps x batch 32; measured by csot-eval, not typed in" ;;
   bars)
     name=$(basename "${3:-$2}")
     .venv/bin/csot-eval --agent "$2" ${3:+--checkpoint "$3"} --suite all --split train --num-envs 2 --no-progress \

@@ -12,8 +12,9 @@ from csot_bench.labels import ACTION_DIM
 from csot_bench.spec import EpisodeSpec
 from csot_bench.suites import Suite, register_suite
 
-MAX_EPISODE_STEPS = 200
-"""The longest task step limit; each episode also ends at its own task's limit (`EpisodeSpec.max_steps`)."""
+MAX_EPISODE_STEPS = 400
+"""The longest task step limit (push's; a test keeps the two equal); each episode also ends at its own task's limit
+(`EpisodeSpec.max_steps`)."""
 LIST_SEED = 20261212
 """Seed of the core suites' episode lists (with the suite's position in the table)."""
 EPISODES_PER_TASK = 10

@@ -10,6 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from csot_bench.experts.push_routes import (
+    GOAL_GAP,
+    PASS_UNDER,
+    REACH,
+    push_goal,
+    push_routes,
+    rest_top,
+    route_clear,
+)
 from csot_bench.factors import pools
 from csot_bench.sim.shapes import footprint
 from csot_bench.spec import LANDMARKS, WORKSPACE, EpisodeSpec, ObjectSpec, SceneSpec
@@ -17,8 +26,6 @@ from csot_bench.suites import get_suite
 from csot_bench.tasks import TASKS
 from csot_bench.tasks.base import RELATION_DIRECTIONS, RELATION_GAP
 
-REACH = ((-0.25, 0.23), (-0.33, 0.33))
-"""Table region the gripper can reach pointing down (where an expert's push starts)."""
 CLEARANCE = 0.025
 """Free space (m) kept between the footprints of any two objects at the start of an episode."""
 MAX_TRIES = 3000
@@ -138,8 +145,6 @@ START_GAP = (RELATION_GAP + 0.015, RELATION_GAP + 0.12)
 RELATION_GAP, so that no relation holds at reset whatever the bearing."""
 RELATION_TASKS = ("place-beside",)
 """Relation tasks whose start layout is drawn without the relation (`_layout`)."""
-GOAL_GAP = 0.03
-"""Free gap (m) between target and reference at a relation's goal point (the one the experts aim at)."""
 
 
 def _relation_goals(rxy, rt: float, rr: float) -> dict[str, np.ndarray]:
@@ -164,6 +169,71 @@ def _relation_spot(rng, relation: str, offset, rt: float, rr: float, region):
     return None
 
 
+def _push_spot(rng, relation: str, offset, rt: float, rr: float, tall: bool, region):
+    """Target and reference centres, the target at `offset` from the reference, both in the region, the reference
+    on LANDMARKS, the relation's goal on the workspace and a push route to it within REACH (`push_routes`), or None
+    when many placements in the region find none."""
+    for _ in range(100):
+        txy = _placement_xy(rng, region)
+        if txy is None:
+            continue
+        rxy = (txy[0] - float(offset[0]), txy[1] - float(offset[1]))
+        if not (_in_box(rxy, LANDMARKS) and in_placement(rxy, region)):
+            continue
+        if _in_box(push_goal(rxy, rt, rr, relation), WORKSPACE) and push_routes(
+            txy, rxy, rt, rr, relation, REACH, tall
+        ):
+            return txy, rxy
+    return None
+
+
+class _PushRoutes:
+    """Each relation's push routes from the start layout (`push_routes`: within REACH where the relation has one
+    there, else anywhere) that the distractors placed so far leave clear."""
+
+    def __init__(self, rt: float, routes: dict[str, list]):
+        self.rt, self.routes = rt, routes
+
+    @classmethod
+    def plan(cls, txy, rxy, rt: float, rr: float, tall: bool) -> _PushRoutes:
+        args = (txy, rxy, rt, rr)
+        routes = {
+            r: push_routes(*args, r, REACH, tall) or push_routes(*args, r, None, tall) for r in RELATION_DIRECTIONS
+        }
+        return cls(rt, routes)
+
+    def admit(self, distractor: ObjectSpec) -> _PushRoutes | None:
+        """The routes the `distractor` leaves clear, or None when it blocks every route of some relation. Only the
+        target's and the fingers' sweep count here: a tall distractor beside the hand's body (`PushExpert` then
+        prefers a route clear of that too) would leave too few layouts."""
+        obstacle = [(*distractor.xy, _radius(distractor), False)]
+        kept = {r: [p for p in routes if route_clear(p, self.rt, obstacle)] for r, routes in self.routes.items()}
+        return _PushRoutes(self.rt, kept) if all(kept.values()) else None
+
+
+def _push_layout(rng, relation: str, target: ObjectSpec, reference: ObjectSpec, region):
+    """Positions of target and reference in a push, the circles distractors keep clear of, and the routes they must
+    leave (`_PushRoutes`), or None to retry.
+
+    The relative layout is drawn without the relation, as in place-beside: the target's bearing from the reference
+    uniform on the circle, the gap between their footprints in START_GAP (where no relation holds). It is kept only
+    if, for every relation, some placement in the region has the relation's goal on the workspace and a push route
+    to it within REACH (going around the reference where the target starts on another side); the pair is then
+    placed where the instructed relation's route fits. Distractors keep clear of target, reference and every
+    relation's goal, and must leave every relation at least one of its routes (either way round the reference)."""
+    rt, rr = _radius(target), _radius(reference)
+    tall = rest_top(reference) > PASS_UNDER
+    angle = rng.uniform(-np.pi, np.pi)
+    offset = (rt + rr + rng.uniform(*START_GAP)) * np.array([np.cos(angle), np.sin(angle)])
+    spot = _push_spot(rng, relation, offset, rt, rr, tall, region)
+    others = (r for r in RELATION_DIRECTIONS if r != relation)
+    if spot is None or any(_push_spot(rng, r, offset, rt, rr, tall, region) is None for r in others):
+        return None
+    txy, rxy = spot
+    goals = [(push_goal(rxy, rt, rr, r), rt) for r in RELATION_DIRECTIONS]
+    return txy, rxy, [(txy, rt), *goals, (rxy, rr)], _PushRoutes.plan(txy, rxy, rt, rr, tall)
+
+
 def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference: ObjectSpec | None, region):
     """Positions of target and reference (and the goal points distractors must keep clear of), or None to retry.
     Both centres lie in the placement region `region` (a test level, or None for the train rectangle).
@@ -172,8 +242,11 @@ def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference:
     reference uniform on the circle, the gap between their footprints in START_GAP (where no relation holds).
     That bearing and gap are kept only if the pair fits the region with the goal of every relation on the
     workspace, so which bearings occur does not depend on the instructed one; the pair is then placed where the
-    instructed relation's goal is on the workspace, and distractors keep clear of every relation's goal."""
+    instructed relation's goal is on the workspace, and distractors keep clear of every relation's goal. A push is
+    laid out the same way, with push routes besides (`_push_layout`)."""
     rt = _radius(target)
+    if task == "push" and reference is not None:
+        return _push_layout(rng, relation, target, reference, region)
     if task in RELATION_TASKS and reference is not None:
         rr = _radius(reference)
         angle = rng.uniform(-np.pi, np.pi)
@@ -191,21 +264,6 @@ def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference:
     if reference is None:
         return txy, None, [(txy, rt)]
     rr = _radius(reference)
-    # push: the target starts beyond its goal, on the far side from the reference, and is pushed back (the start
-    # side is then the instructed one: its expert pushes in one straight line and cannot go around the reference)
-    if task == "push":
-        u = np.asarray(RELATION_DIRECTIONS[relation])
-        gap = rt + rr + 0.03
-        rxy = np.asarray(txy) - u * (gap + rng.uniform(0.08, 0.13))
-        goal = rxy + u * gap
-        hand_start = np.asarray(txy) + u * (rt + 0.06)
-        keep = [(txy, rt), (tuple(goal), rt), (tuple((goal + txy) / 2), rt), (tuple(hand_start), 0.03)]
-        # the reference is only a landmark: it may stand anywhere on the visible table within the placement region
-        if not (_in_box(goal, WORKSPACE) and _in_box(hand_start, REACH) and _in_box(rxy, LANDMARKS)):
-            return None
-        if not in_placement(rxy, region):
-            return None
-        return txy, tuple(float(v) for v in rxy), keep + [(tuple(rxy), rr)]
     angle, dist = rng.uniform(-np.pi, np.pi), rng.uniform(rt + rr + 0.06, rt + rr + 0.18)
     rxy = np.asarray(txy) + dist * np.array([np.cos(angle), np.sin(angle)])
     if not _in_box(rxy, WORKSPACE) or not _free(rxy, rr, [(txy, rt)]) or not in_placement(rxy, region):
@@ -213,16 +271,37 @@ def _layout(rng, task: str, relation: str | None, target: ObjectSpec, reference:
     return txy, tuple(float(v) for v in rxy), [(txy, rt), (tuple(rxy), rr)]
 
 
-def _place_distractors(rng, distractors: list[ObjectSpec], region, keep) -> list[ObjectSpec] | None:
-    """The distractors at free points of the placement region `region`, or None when one finds no spot."""
+DISTRACTOR_TRIES = 10
+"""Times the distractors of a push are placed anew around one start layout before a new layout is drawn."""
+
+
+def _place_distractors(rng, distractors: list[ObjectSpec], region, keep, routes=None) -> list[ObjectSpec] | None:
+    """The distractors at free points of the placement region `region`, or None when one finds no spot. In a push
+    (`routes` given) each must also leave every relation a route, and the placement is tried DISTRACTOR_TRIES
+    times."""
+    for _ in range(DISTRACTOR_TRIES if routes is not None else 1):
+        placed = _place_each(rng, distractors, region, keep, routes)
+        if placed is not None:
+            return placed
+    return None
+
+
+def _place_each(rng, distractors: list[ObjectSpec], region, keep, routes) -> list[ObjectSpec] | None:
+    """One try of `_place_distractors`: each distractor at the first of 60 drawn points that is free (and leaves
+    the `routes`, where given)."""
     keep, out = list(keep), []
     for d in distractors:
         r = _radius(d)
         for _ in range(60):
             xy = _placement_xy(rng, region)
-            if xy is not None and _free(xy, r, keep):
-                out.append(ObjectSpec(**{**d.__dict__, "xy": xy}))
+            if xy is None or not _free(xy, r, keep):
+                continue
+            spot = ObjectSpec(**{**d.__dict__, "xy": xy})
+            narrowed = routes.admit(spot) if routes is not None else None
+            if routes is None or narrowed is not None:
+                out.append(spot)
                 keep.append((xy, r))
+                routes = narrowed
                 break
         else:
             return None
@@ -308,12 +387,12 @@ def sample_episode(
         layout = _layout(rng, task, relation, target, reference, region)
         if layout is None:
             continue
-        placed = _place_distractors(rng, distractors, region, layout[2])
+        placed = _place_distractors(rng, distractors, region, *layout[2:])
         if placed is not None:  # every distractor found a free spot in the region: the count stays as drawn
             break
     else:
         raise RuntimeError(f"could not lay out a {task!r} episode in {MAX_TRIES} tries")
-    txy, rxy, _ = layout
+    txy, rxy = layout[:2]
     objects = [ObjectSpec(**{**target.__dict__, "xy": tuple(float(v) for v in txy)})]
     if reference is not None:
         objects.append(ObjectSpec(**{**reference.__dict__, "xy": rxy}))

@@ -1,12 +1,14 @@
 """Scripted experts, one per task, kept in a table keyed by task name (`EXPERTS`, like Meta-World's policy map).
 
 Each expert is a small phase machine over privileged state: approach above the target, descend, close, lift,
-carry, lower, release, retreat (pick-and-place family), or line up behind the target and push it along the line to
-its goal, re-aiming every step (push), or descend onto the target's top (reach). A per-episode `rng` perturbs
-heights, offsets and speed a little so demonstrations are diverse.
+carry, lower, release, retreat (pick-and-place family), or push the target along a route of straight legs around the
+reference to its goal, lining up behind it for each leg and re-aiming every step (push), or descend onto the target's
+top (reach). A per-episode `rng` perturbs heights, offsets and speed a little so demonstrations are diverse.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -20,12 +22,31 @@ from csot_bench.experts.motion import (
     servo,
     wrap,
 )
+from csot_bench.experts.push_routes import (
+    FINGER_CLEARANCE,
+    LINEUP,
+    PASS_UNDER,
+    PUSH_Z,
+    REACH,
+    ROUTE_CLEARANCE,
+    push_goal,
+    push_routes,
+    rest_top,
+    route_clear,
+)
+from csot_bench.factors.pools import OBJECT_CATEGORIES
 from csot_bench.sim import smallmath
 from csot_bench.sim.state import SimView
-from csot_bench.tasks.base import REFERENCE, TARGET, relation_goal
+from csot_bench.tasks.base import (
+    REFERENCE,
+    RELATION_DIRECTIONS,
+    RELATION_GAP,
+    TARGET,
+    relation_goal,
+    relation_holds_xy,
+    table_radii,
+)
 
-FINGER_CLEARANCE = 0.013
-"""Height (m) of the grip site above a support that keeps the fingertips (0.9 cm below the site) off it."""
 PALM_CLEARANCE = 0.027
 """Depth (m) below an object's top the grip site may reach before the palm (3.1 cm above the site) touches it."""
 HAND_HALF_WIDTH = 0.1
@@ -222,48 +243,155 @@ class ReachExpert(Expert):
         return action
 
 
+EXPERT_CLEARANCES = (0.022, ROUTE_CLEARANCE)
+"""Gaps (m) `expert_route` tries to keep from the other objects, widest first (the sampler plans with the least)."""
+TRANSIT_MARGIN = 0.08
+"""Distance (m) from the hand's move between legs within which an object's top sets how high the hand goes."""
+
+
+def _rests_elsewhere(points, reference, rt: float, rr: float, relation: str) -> bool:
+    """Whether the target rests between legs of the route `points` inside another relation's success region."""
+    others = [r for r in RELATION_DIRECTIONS if r != relation]
+    return any(relation_holds_xy(r, p, reference, rt, rr) for p in points[1:-1] for r in others)
+
+
+def _rest_outside(points, reference, rt: float, rr: float, relation: str) -> list:
+    """`points` with each rest between legs inside another relation's success region moved out along its bearing
+    from the reference to just past the region's reach."""
+    out = list(points)
+    for k in range(1, len(points) - 1):
+        if _rests_elsewhere(points[k - 1 : k + 2], reference, rt, rr, relation):
+            ox, oy = points[k][0] - reference[0], points[k][1] - reference[1]
+            scale = (rt + rr + RELATION_GAP + 0.01) / math.hypot(ox, oy)
+            out[k] = (reference[0] + ox * scale, reference[1] + oy * scale)
+    return out
+
+
+def expert_route(episode) -> list:
+    """The push route `PushExpert` takes in `episode`: of `push_routes` within REACH, the quickest that keeps the
+    widest of EXPERT_CLEARANCES from the reference and the distractors, the first of them whose rests between legs
+    are outside the other relations' success regions as planned or once moved out of them (`_rest_outside`, if still
+    clear), else the first; failing all, the sampler's: the quickest (within REACH where there is one) clear of the
+    distractors, else clear of them but for the hand's body, else the quickest."""
+    objects, radii = episode.objects, table_radii(episode)
+    start, reference = objects[TARGET].xy, objects[REFERENCE].xy
+    tall = rest_top(objects[REFERENCE]) > PASS_UNDER
+    args = (start, reference, radii[TARGET], radii[REFERENCE], episode.relation)
+    obstacles = [(*o.xy, radii[i], rest_top(o) > PASS_UNDER) for i, o in enumerate(objects) if i > REFERENCE]
+    found = []  # clear of everything by the widest clearance first, then quickest
+    for clearance in EXPERT_CLEARANCES:
+        routes = push_routes(*args, REACH, tall, clearance)
+        found += [p for p in routes if route_clear(p, radii[TARGET], obstacles, clearance=clearance)]
+    if found:
+        others = [(*reference, radii[REFERENCE], tall), *obstacles]
+        for points in found:
+            if not _rests_elsewhere(points, reference, *args[2:]):
+                return points
+            moved = _rest_outside(points, reference, *args[2:])
+            if route_clear(moved, radii[TARGET], others, REACH, ROUTE_CLEARANCE):
+                return moved
+        return found[0]
+    routes = push_routes(*args, REACH, tall) or push_routes(*args, None, tall)
+    low = [(x, y, r, False) for x, y, r, _ in obstacles]  # as if the hand's body passed over them all
+    for others in (obstacles, low):
+        for points in routes:
+            if route_clear(points, radii[TARGET], others):
+                return points
+    return routes[0] if routes else [start, push_goal(reference, radii[TARGET], radii[REFERENCE], episode.relation)]
+
+
+def _segment_distance(p, a, b) -> float:
+    """Distance from the point `p` to the segment from `a` to `b` (arrays, on the table plane)."""
+    ab, ap = b - a, p - a
+    t = min(max(smallmath.dot(ap, ab) / max(smallmath.dot(ab, ab), 1e-12), 0.0), 1.0)
+    return smallmath.norm(ap - t * ab)
+
+
 class PushExpert(Expert):
-    """Line up behind the target on the far side from the reference, lower the closed fingers and push the target
-    back toward its goal beside the reference, re-aiming every step; stop once the relation holds with margin.
+    """Push the target along a route of straight legs planned once from the episode's start layout
+    (`expert_route`: the quickest clear of the reference and the distractors by the widest of EXPERT_CLEARANCES,
+    either way round the reference, resting outside the other relations' regions where it can). Where the target
+    starts on another side of the reference than the instructed one, the route goes out (or in) to an arc and along
+    its chords around the reference, then radially in to the goal beside it.
+    For each leg the closed fingers line up behind the target (back off, rise above whatever is near, move, lower)
+    and push it toward the leg's end, re-aiming every step through its centre; the last leg slows down toward the
+    goal and stops there (short of it by what the target would slide or roll).
 
     The fingers close across the push line, so the palm's flat side pushes.
     """
 
+    def plan(self, view: SimView, episode) -> None:
+        route = expert_route(episode)
+        self.round = not OBJECT_CATEGORIES[episode.objects[TARGET].category].upright
+        gap = float(self.rng.uniform(0.025, 0.035))
+        goal = relation_goal(view, episode.relation, gap=gap, episode=episode)
+        self.waypoints = [np.asarray(p, dtype=np.float64) for p in route[1:-1]] + [goal]
+        self.leg, self.replans = 0, 0
+        self.start_leg(view)
+
+    def start_leg(self, view: SimView) -> None:
+        """Aim the next leg from the target's position at its waypoint."""
+        self.backoff = getattr(self, "line", np.zeros(2))
+        line = self.waypoints[self.leg] - view.pos(TARGET)[:2]
+        self.line = line / max(smallmath.norm(line), 1e-6)
+
+    def _transit_top(self, view: SimView, a, b) -> float:
+        """The highest top of the objects within TRANSIT_MARGIN of the hand's move from `a` to `b` on the table."""
+        n = len(view.scene.obj_bodies)
+        near = [view.top(i) for i in range(n) if _segment_distance(view.pos(i)[:2], a, b) < TRANSIT_MARGIN]
+        return max(near, default=0.0)
+
     def _act(self, view: SimView, episode) -> np.ndarray:
-        if not hasattr(self, "goal"):
-            gap = float(self.rng.uniform(0.025, 0.035))
-            self.goal = relation_goal(view, episode.relation, gap=gap, episode=episode)
-            self.push_z = FINGER_CLEARANCE + 0.004
-            self.line = self.goal - view.pos(TARGET)[:2]
-            self.line /= max(smallmath.norm(self.line), 1e-6)
-            self.replans = 0
+        if not hasattr(self, "waypoints"):
+            self.plan(view, episode)
         obj = view.pos(TARGET)[:2]
-        to_goal = self.goal - obj
+        last = self.leg == len(self.waypoints) - 1
+        to_goal = self.waypoints[self.leg] - obj
         direction = to_goal / max(smallmath.norm(to_goal), 1e-6)
         yaw = float(np.arctan2(self.line[1], self.line[0])) + np.pi / 2
         yaw = min((yaw, yaw + np.pi), key=lambda c: abs(wrap(c - ee_yaw(view))))  # the hand is symmetric
-        behind = obj - self.line * (half_extent_along(view, TARGET, -self.line) + 0.05)
-        if self.phase == 0:  # above the start point
-            action, err = servo(view, [*behind, 0.1], yaw, CLOSED, self.speed)
+        behind = obj - self.line * (half_extent_along(view, TARGET, -self.line) + LINEUP)
+        if self.phase == 0:  # back off the target and rise clear of it and of whatever is near the way
+            if self.timer == 1:
+                here = view.ee_pos()[:2] - self.backoff * 0.02
+                top = max(view.top(TARGET), self._transit_top(view, here, behind))
+                self.lift = max(0.1 if self.leg == 0 else 0.0, top + 0.035, PUSH_Z + 0.05)
+                self.clear_point = np.array([*here, max(view.ee_pos()[2], self.lift)])
+            action, err = servo(view, self.clear_point, yaw, CLOSED, self.speed)
+            if err < 0.012 or self.timer > 15:
+                self.next_phase()
+            return action
+        if self.phase == 1:  # above the leg's start
+            action, err = servo(view, [*behind, self.lift], yaw, CLOSED, self.speed)
             if err < 0.012 or self.timer > 50:
                 self.next_phase()
             return action
-        if self.phase == 1:  # lower behind the object
-            action, err = servo(view, [*behind, self.push_z], yaw, CLOSED, 0.6)
+        if self.phase == 2:  # lower behind the object
+            action, err = servo(view, [*behind, PUSH_Z], yaw, CLOSED, 0.9)
             if err < 0.008 or self.timer > 30:
                 self.next_phase()
             return action
-        if self.phase == 2:  # push along the line, aiming through the object's centre at the goal
+        if self.phase == 3:  # push along the leg, aiming through the object's centre at its end
             remaining = smallmath.dot(to_goal, self.line)
             lateral = abs(smallmath.dot(to_goal, [-self.line[1], self.line[0]]))
-            if remaining < 0.004 or self.timer > 100:
-                self.next_phase()
+            slide = 0.004 + (0.15 if self.round else 0.05) * view.speed(TARGET)[0]  # what it slides or rolls on
+            if remaining < (slide if last else 0.01) or self.timer > 100:
+                if last:
+                    self.next_phase()
+                else:
+                    self.leg += 1
+                    self.start_leg(view)
+                    self.phase, self.timer = 0, 0
             elif lateral > 0.02 and remaining > 0.02 and self.replans < 2:  # drifted off the line: line up again
                 self.replans += 1
-                self.line = direction
+                self.backoff, self.line = self.line, direction
                 self.phase, self.timer = 0, 0
-            contact = obj - direction * (half_extent_along(view, TARGET, -direction) - 0.01)
-            action, _ = servo(view, [*contact, self.push_z], yaw, CLOSED, 0.3)
+            depth = 0.01 if last else 0.025  # how far into the object the hand aims: the push speed
+            speed = 0.3 if last else 0.45
+            if last:  # slow down toward the goal
+                speed = float(np.clip(remaining / 0.04 * speed, 0.06, speed))
+            contact = obj - direction * (half_extent_along(view, TARGET, -direction) - depth)
+            action, _ = servo(view, [*contact, PUSH_Z], yaw, CLOSED, speed)
             return action
         if self.timer == 1:  # back off and rise
             self.retreat = np.array([*(view.ee_pos()[:2] - self.line * 0.03), 0.1])

@@ -6,6 +6,9 @@ whole episode its lowest point never rises more than PUSH_MAX_HEIGHT (2 cm) and 
 PUSH_MAX_AIRBORNE (3) consecutive steps without table contact, so picking it up and setting it down is no push.
 At the end it rests on the table, not grasped, settled and upright where it has an upright pose; the reference and
 the distractors are still at their rest poses (within 2 cm and 15 degrees).
+
+The target starts on any side of the reference (its bearing uniform on the circle, as in place-beside), so a push
+may have to go around the reference: `max_steps` (400 steps, 20 s at 20 Hz) leaves room for a half turn of legs (about 50 steps each).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ class Push(Task):
         "slide the {target} {relation} the {reference}",
         "push the {target} until it is {relation} the {reference}",
     )
-    max_steps = 160
+    max_steps = 400
     needs_pushable = True
 
     def success(self, view: SimView, relation: str | None, upright: bool, log: EpisodeLog) -> bool:

@@ -99,7 +99,7 @@ BAD_SPECS = [
     (_set("scene.camera_distance", -0.9), "scene.camera_distance", "camera distance bands"),
     (_set("scene.light_intensity", math.inf), "scene.light_intensity", "finite"),
     (_set("scene.table_texture", "marble"), "scene.table_texture", "'light-wood'"),
-    (_set("max_steps", 0), "max_steps", "[1, 200]"),
+    (_set("max_steps", 0), "max_steps", "[1, 400]"),
     (_set("max_steps", -5), "max_steps", "-5"),
     (_set("max_steps", 120.0), "max_steps", "an int"),
     (_set("level", 7), "level", "[1, 2, 3]"),
@@ -287,3 +287,10 @@ def test_pool_values_added_later_are_read_at_validation_time(monkeypatch):
         EpisodeSpec.from_dict(data)
     monkeypatch.setitem(pools.MATERIALS, "rubber", (0.1, 0.1))
     assert EpisodeSpec.from_dict(copy.deepcopy(data)).objects[0].material == "rubber"
+
+
+def test_the_registered_step_limit_is_the_longest_task_limit():
+    from csot_bench.envs.registration import MAX_EPISODE_STEPS
+    from csot_bench.tasks import TASKS
+
+    assert MAX_EPISODE_STEPS == max(t.max_steps for t in TASKS.values())

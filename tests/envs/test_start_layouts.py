@@ -24,13 +24,7 @@ def test_no_relation_holds_at_reset(task, cell):
     assert sum(row["instructed_holds"] for row in rows.values()) == 0
 
 
-@pytest.mark.parametrize(
-    "task",
-    [
-        pytest.param("push", marks=pytest.mark.xfail(strict=True, reason="push still starts on the instructed side")),
-        "place-beside",
-    ],
-)
+@pytest.mark.parametrize("task", ["push", "place-beside"])
 @pytest.mark.parametrize("cell", CELLS)
 def test_start_sector_independent_of_relation(task, cell):
     rows = audit(task, *cell, n=600)
