@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import math
 import sys
 from collections import defaultdict
 from collections.abc import Iterable
@@ -24,6 +23,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from csot_bench.agents.blind import BLIND_AGENTS, chance_level, cross_key, guesses
+from csot_bench.eval.stats import wilson
 from csot_bench.experts.scripted import EXPERTS
 from csot_bench.suites import get_suite
 
@@ -45,12 +45,9 @@ class Pair:
     def rate(self) -> float:
         return self.successes / self.episodes
 
-    def interval(self, z: float = 1.96) -> tuple[float, float]:
-        """Wilson score interval of the rate."""
-        n, p = self.episodes, self.rate
-        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-        half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-        return max(centre - half, 0.0), min(centre + half, 1.0)
+    def interval(self) -> tuple[float, float]:
+        """Wilson 95% interval of the rate."""
+        return wilson(self.successes, self.episodes)
 
 
 def _play(env, episode, guess: tuple[str, str | None], rng: np.random.Generator) -> bool:

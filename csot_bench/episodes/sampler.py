@@ -144,7 +144,8 @@ START_GAP = (RELATION_GAP + 0.015, RELATION_GAP + 0.12)
 """Free gap (m) between the footprint circles of target and reference at the start of a relation task: beyond
 RELATION_GAP, so that no relation holds at reset whatever the bearing."""
 RELATION_TASKS = ("place-beside",)
-"""Relation tasks whose start layout is drawn without the relation (`_layout`)."""
+"""Relation tasks whose start layout `_layout` draws without the relation; push is drawn the same way, with its
+routes besides (`_push_layout`)."""
 
 
 def _relation_goals(rxy, rt: float, rr: float) -> dict[str, np.ndarray]:
