@@ -99,7 +99,7 @@ class FrameCache:
                     tmp / f"{key}.npy", mode="w+", dtype=dtype, shape=(total, *first.shape[1:])
                 )
                 for i in range(len(reader.demos)):
-                    out[offsets[i] : offsets[i] + lengths[i]] = reader._obs_dataset(i, key)[()]
+                    reader.read_obs_into(i, key, out[offsets[i] : offsets[i] + lengths[i]])
                 out.flush()
                 del out
             np.save(tmp / "offsets.npy", offsets)

@@ -159,6 +159,12 @@ class DemoReader:
             cached = self._datasets[(demo_idx, key)] = self._group(demo_idx)[schema.OBS_GROUP][key]
         return cached
 
+    def read_obs_into(self, demo_idx: int, key: str, out: np.ndarray) -> None:
+        """Read every frame of `obs/<key>` of a demo into `out` (cast to its dtype) without keeping the dataset
+        open: an open dataset keeps its chunk cache (up to 1 MiB), so reading a whole file through the cached
+        handles of `_obs_dataset` holds several GiB once every demo and key has been read."""
+        self._group(demo_idx)[schema.OBS_GROUP][key].read_direct(out)
+
     def _group(self, demo_idx: int) -> h5py.Group:
         if os.getpid() != self._pid:  # forked: never share HDF5 handles with the parent
             self._handles, self._datasets, self._pid = {}, {}, os.getpid()

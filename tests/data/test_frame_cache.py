@@ -62,3 +62,16 @@ def test_unknown_cache_key_is_an_error_naming_it(demo_path, tmp_path):
     with pytest.raises(ValueError, match="no_such_rgb"):
         DemoReader([demo_path]).attach_cache(tmp_path / "c", ["no_such_rgb"])
     assert not FrameCache._read_meta(tmp_path / "c")
+
+
+def test_building_keeps_no_dataset_open_per_demo(tmp_path):
+    """An open HDF5 dataset keeps its chunk cache: a build that left one open per (demo, key) held 15.8 GiB
+    after caching 735 demos. The build reads each demo's frames straight into the memory map instead."""
+    path = write_demo_file(str(tmp_path / "many.hdf5"), n_demos=6, T=5, seed=3)
+    reader = DemoReader([path])
+    cache = reader.attach_cache(tmp_path / "cache")
+    assert len(reader._datasets) <= len(cache.keys)  # at most the first demo's handle per key
+    with DemoReader([path]) as plain:
+        for demo_idx in range(6):
+            window = plain.get_window(demo_idx, 4)
+            assert np.array_equal(reader.get_window(demo_idx, 4)["agentview_rgb"], window["agentview_rgb"])
