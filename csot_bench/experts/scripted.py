@@ -247,6 +247,11 @@ EXPERT_CLEARANCES = (0.022, ROUTE_CLEARANCE)
 """Gaps (m) `expert_route` tries to keep from the other objects, widest first (the sampler plans with the least)."""
 TRANSIT_MARGIN = 0.08
 """Distance (m) from the hand's move between legs within which an object's top sets how high the hand goes."""
+TALL_RATIO = 1.3
+"""An upright target whose half height exceeds this many times its radius (a can) is pushed as tall."""
+TALL_DEPTH, TALL_RAMP, TALL_WAIT = 0.012, (0.1, 0.04), 25
+"""Pushing a tall target: how far into it the hand aims (m), the speed limit's start and gain per step of a leg,
+and the most steps the hand waits above the next leg's start for the target to stop rocking."""
 
 
 def _rests_elsewhere(points, reference, rt: float, rr: float, relation: str) -> bool:
@@ -317,12 +322,16 @@ class PushExpert(Expert):
     and push it toward the leg's end, re-aiming every step through its centre; the last leg slows down toward the
     goal and stops there (short of it by what the target would slide or roll).
 
-    The fingers close across the push line, so the palm's flat side pushes.
+    The fingers close across the push line, so the palm's flat side pushes. A tall target (a can) leans about 14
+    degrees onto its front rim while pushed and rolls off the line or falls if struck or stopped hard: the hand
+    speeds up and slows down along each of its legs and waits for it to stop rocking before lowering behind it.
     """
 
     def plan(self, view: SimView, episode) -> None:
         route = expert_route(episode)
         self.round = not OBJECT_CATEGORIES[episode.objects[TARGET].category].upright
+        radius = half_extent_along(view, TARGET, np.array([1.0, 0.0]))
+        self.tall = not self.round and view.half_height[TARGET] > TALL_RATIO * radius
         gap = float(self.rng.uniform(0.025, 0.035))
         goal = relation_goal(view, episode.relation, gap=gap, episode=episode)
         self.waypoints = [np.asarray(p, dtype=np.float64) for p in route[1:-1]] + [goal]
@@ -363,7 +372,8 @@ class PushExpert(Expert):
             return action
         if self.phase == 1:  # above the leg's start
             action, err = servo(view, [*behind, self.lift], yaw, CLOSED, self.speed)
-            if err < 0.012 or self.timer > 50:
+            standing = not self.tall or self.timer > TALL_WAIT or view.settled(TARGET)  # a tall one may still rock
+            if (err < 0.012 and standing) or self.timer > 50:
                 self.next_phase()
             return action
         if self.phase == 2:  # lower behind the object
@@ -388,6 +398,10 @@ class PushExpert(Expert):
                 self.phase, self.timer = 0, 0
             depth = 0.01 if last else 0.025  # how far into the object the hand aims: the push speed
             speed = 0.3 if last else 0.45
+            if self.tall:  # it tips and rolls on its rim when struck or stopped hard: ramp the speed up and down
+                depth = min(depth, TALL_DEPTH)
+                ramp_down = float(np.clip(remaining / 0.04 * speed, 0.06, speed))
+                speed = min(speed, TALL_RAMP[0] + TALL_RAMP[1] * self.timer, ramp_down)
             if last:  # slow down toward the goal
                 speed = float(np.clip(remaining / 0.04 * speed, 0.06, speed))
             contact = obj - direction * (half_extent_along(view, TARGET, -direction) - depth)
