@@ -71,6 +71,14 @@ class DemoWindowDataset(Dataset):
     def __len__(self) -> int:
         return len(self.index)
 
+    def task_balanced_weights(self) -> np.ndarray:
+        """Per-window sampling probabilities that give every task the same share of the samples (its windows
+        drawn uniformly), instead of a share proportional to its frames (push demos are several times longer
+        than reach demos)."""
+        tasks = np.array([self.reader.demos[int(d)].task for d, _ in self.index])
+        names, inverse, counts = np.unique(tasks, return_inverse=True, return_counts=True)
+        return 1.0 / (len(names) * counts[inverse])
+
     def __getitem__(self, i: int) -> dict[str, Any]:
         demo_idx, t = (int(x) for x in self.index[i])
         w = self.reader.get_window(demo_idx, t, self.obs_horizon, self.action_horizon, keys=self.keys)

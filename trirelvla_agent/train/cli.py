@@ -62,6 +62,9 @@ class TrainRunConfig:
     """Random-shift augmentation of the scratch recipe, in pixels (0: none)."""
     warmup_steps: int | None = None
     """Learning-rate warm-up of the scratch recipe (default: 5% of --steps, at most 500)."""
+    balance: str = field(default="frames", metadata={"choices": ("frames", "tasks")})
+    """How windows are drawn: uniformly over frames (a task's share grows with its demos' length), or every task
+    the same share (its windows uniformly)."""
     cache_dir: str | None = field(default=None, metadata={"metavar": "DIR"})
     """Memory-mapped frame cache of the data (built on first use, reused after); None reads the HDF5 files."""
     batch_size: int | None = None
@@ -159,6 +162,7 @@ def train(run: TrainRunConfig) -> int:
         cache_dir=run.cache_dir,
     )
     policy.set_normalization(dataset.stats)
+    weights = dataset.task_balanced_weights() if run.balance == "tasks" else None
     dataset = policy.training_dataset(dataset)  # e.g. CoA-VLA's affordance targets
     if run.init_from:
         policy.load_weights(run.init_from)
@@ -181,7 +185,7 @@ def train(run: TrainRunConfig) -> int:
             schedule=phase.schedule,
             shift_pad=phase.shift_pad,
         )
-        final = train_stage(policy, dataset, cfg)
+        final = train_stage(policy, dataset, cfg, weights)
     if rank == 0:
         logger.info("done: %s", final)
     return 0

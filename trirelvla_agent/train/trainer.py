@@ -17,6 +17,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import torch
 import torch.distributed as dist
 from torch import nn
@@ -89,15 +90,24 @@ def dist_info() -> tuple[int, int, int]:
 
 
 class EpochSampler(Sampler[int]):
-    """Seeded permutation per epoch, sharded over ranks, starting `skip` batches in (for resuming)."""
+    """Seeded permutation per epoch, sharded over ranks, starting `skip` batches in (for resuming). With
+    `weights` (one probability per window) an epoch is instead n seeded draws with replacement from them."""
 
-    def __init__(self, n: int, seed: int, rank: int, world: int, per_rank_batch: int) -> None:
+    def __init__(
+        self, n: int, seed: int, rank: int, world: int, per_rank_batch: int, weights: np.ndarray | None = None
+    ) -> None:
         self.n, self.seed, self.rank, self.world, self.bs = n, seed, rank, world, per_rank_batch
         self.epoch, self.skip = 0, 0
+        if weights is not None and (len(weights) != n or not np.all(np.isfinite(weights)) or np.any(weights < 0)):
+            raise ValueError(f"sampling weights: expected {n} finite non-negative values, got {len(weights)}")
+        self.weights = None if weights is None else torch.as_tensor(weights, dtype=torch.float64)
 
     def __iter__(self) -> Iterator[int]:
         g = torch.Generator().manual_seed(self.seed + self.epoch)
-        perm = torch.randperm(self.n, generator=g)
+        if self.weights is None:
+            perm = torch.randperm(self.n, generator=g)
+        else:
+            perm = torch.multinomial(self.weights, self.n, replacement=True, generator=g)
         per_rank = self.n // self.world
         mine = perm[self.rank * per_rank : (self.rank + 1) * per_rank][self.skip * self.bs :]
         return iter(mine.tolist())
@@ -110,8 +120,11 @@ def _unwrap(model: nn.Module) -> PreTrainedPolicy:
     return model.module if isinstance(model, nn.parallel.DistributedDataParallel) else model
 
 
-def train_stage(policy: PreTrainedPolicy, dataset: Dataset, cfg: TrainConfig) -> Path:
-    """Train `policy` for `cfg.steps` steps; returns the stage's final checkpoint folder."""
+def train_stage(
+    policy: PreTrainedPolicy, dataset: Dataset, cfg: TrainConfig, weights: np.ndarray | None = None
+) -> Path:
+    """Train `policy` for `cfg.steps` steps, drawing windows by `weights` if given (see `EpochSampler`);
+    returns the stage's final checkpoint folder."""
     rank, world, local_rank = dist_info()
     device = torch.device(f"cuda:{local_rank}") if torch.cuda.is_available() else torch.device("cpu")
     torch.manual_seed(cfg.seed + rank)
@@ -145,7 +158,7 @@ def train_stage(policy: PreTrainedPolicy, dataset: Dataset, cfg: TrainConfig) ->
     per_rank = max(1, cfg.batch_size // world)
     if len(dataset) < per_rank * world:
         raise ValueError(f"dataset has {len(dataset)} windows, fewer than one batch of {per_rank * world}")
-    sampler = EpochSampler(len(dataset), cfg.seed, rank, world, per_rank)
+    sampler = EpochSampler(len(dataset), cfg.seed, rank, world, per_rank, weights)
     batches_per_epoch = len(dataset) // world // per_rank
     sampler.epoch, sampler.skip = divmod(step, batches_per_epoch)
     bar = tqdm(total=cfg.steps, initial=step, disable=rank != 0, desc=f"stage {cfg.stage}", dynamic_ncols=True)
