@@ -6,7 +6,7 @@
 #   bash scripts/train_agents.sh train AGENT SEED [STEPS]  # csot-train --recipe scratch, batch 32, resumable
 #   bash scripts/train_agents.sh export AGENT SEED [DIR]   # fp16 weights (default: trirelvla_agent/weights/AGENT/),
 #                                                          # re-planning after 4 actions of each chunk of 8
-#   bash scripts/train_agents.sh row AGENT [DIR]           # leaderboard row: 30 episodes of every list, 2 workers
+#   bash scripts/train_agents.sh row AGENT [DIR]           # leaderboard row: 30 episodes of every list, WORKERS=2
 #   bash scripts/train_agents.sh bars AGENT [DIR]          # every episode of the four train lists
 #
 # Without DIR, `row` and `bars` evaluate the weights that ship with the package (seed 0 of each trained agent);
@@ -21,6 +21,7 @@ cd "$(dirname "$0")/.."
 export MUJOCO_GL=${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 DATA=${DATA:-data/v2}
 STEPS_DEFAULT=8000
+WORKERS=${WORKERS:-2}  # evaluation worker processes of `row` and `bars` (1 beside a training run)
 
 case "${1:-}" in
   data)
@@ -41,12 +42,12 @@ case "${1:-}" in
       --n-action-steps 4 ;;
   row)
     name=$(basename "${3:-$2}")
-    .venv/bin/csot-eval --agent "$2" ${3:+--checkpoint "$3"} --suite all --split all --episodes 30 --num-envs 2 \
+    .venv/bin/csot-eval --agent "$2" ${3:+--checkpoint "$3"} --suite all --split all --episodes 30 --num-envs "$WORKERS" \
       --no-progress --out "runs/eval/$name" --submit "leaderboards/submissions/$name.json" \
-      --notes "30 episodes of every v2 list (every len/30-th), 2 worker processes; scratch recipe, 8,000 steps x batch 32; measured by csot-eval, not typed in" ;;
+      --notes "30 episodes of every v2 list (every len/30-th), $WORKERS worker process(es); scratch recipe, 8,000 steps x batch 32; measured by csot-eval, not typed in" ;;
   bars)
     name=$(basename "${3:-$2}")
-    .venv/bin/csot-eval --agent "$2" ${3:+--checkpoint "$3"} --suite all --split train --num-envs 2 --no-progress \
+    .venv/bin/csot-eval --agent "$2" ${3:+--checkpoint "$3"} --suite all --split train --num-envs "$WORKERS" --no-progress \
       --out "runs/eval/$name-train" ;;
   *)
     sed -n '2,17p' "$0"; exit 2 ;;
