@@ -38,6 +38,12 @@ def _fmt(c: dict[str, Any] | None) -> str:
     return f"{100 * c['success']:.1f} [{100 * c['ci_low']:.1f}, {100 * c['ci_high']:.1f}]"
 
 
+def row_label(agent: str, path: str) -> str:
+    """The agent's name, with the submission's file name when they differ (a second seed: `trirelvla (trirelvla-s1)`)."""
+    stem = os.path.splitext(os.path.basename(path))[0]
+    return agent if stem == agent else f"{agent} ({stem})"
+
+
 def submission_row(sub: dict[str, Any], path: str) -> dict[str, Any]:
     splits = pd.DataFrame(sub["splits"])
     train = splits[splits["split"] == "train"]
@@ -91,7 +97,8 @@ def measured_table(df: pd.DataFrame) -> str:
     ]
     lines = []
     for r in df.itertuples():
-        name = f"{r.agent} † (privileged)" if r.privileged else r.agent
+        label = row_label(r.agent, r.file)
+        name = f"{label} † (privileged)" if r.privileged else label
         lines.append(
             [
                 name,
@@ -116,7 +123,8 @@ def level_table(paths: list[str]) -> str:
         cells = {(r["suite"], r["level"]): r for r in sub["results"]}
         keys = [(s, lv) for s, _ in AXES for lv in range(4)]
         header = header or ["Agent", *(f"{s} {'train' if lv == 0 else f'L{lv}'}" for s, lv in keys)]
-        name = f"{sub['agent']} †" if sub["privileged"] else sub["agent"]
+        label = row_label(sub["agent"], p)
+        name = f"{label} †" if sub["privileged"] else label
         lines.append([name, *(f"{100 * cells[k]['success']:.1f}" if k in cells else "–" for k in keys)])
     return _markdown(header, lines) if header else ""
 

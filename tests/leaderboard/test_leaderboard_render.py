@@ -24,6 +24,8 @@ def test_render_sorts_and_separates(tmp_path):
     shutil.copy(os.path.join(leaderboard_dir(), "paper_reported.json"), root / "paper_reported.json")
     for name, priv, p in [("weak", False, 0.1), ("strong", False, 0.8), ("oracle", True, 0.95)]:
         (root / "submissions" / f"{name}.json").write_text(json.dumps(make_submission(name, priv, p, seed=1)))
+    # a second seed of an agent: its own file, named beside the agent's name
+    (root / "submissions" / "weak-s1.json").write_text(json.dumps(make_submission("weak", False, 0.05, seed=2)))
     os.environ["CSOT_LEADERBOARD_DIR"] = str(root)
     try:
         text = render(str(root))
@@ -31,7 +33,9 @@ def test_render_sorts_and_separates(tmp_path):
         del os.environ["CSOT_LEADERBOARD_DIR"]
     measured, paper = text.split("## Reported in the paper (not comparable)")
     rows = [ln for ln in measured.split("### Per suite")[0].splitlines() if ln.startswith("| ") and "Agent" not in ln]
-    assert [r.split("|")[1].strip() for r in rows] == ["strong", "weak", "oracle † (privileged)"]
+    assert [r.split("|")[1].strip() for r in rows] == ["strong", "weak", "weak (weak-s1)", "oracle † (privileged)"]
+    levels = [ln.split("|")[1].strip() for ln in measured.split("### Per suite")[1].splitlines() if ln.startswith("| ")]
+    assert levels[1:] == ["strong", "weak", "weak (weak-s1)", "oracle †"]
     assert "NOT comparable" in paper and "TriRelVLA (Ours)" in paper
 
 
