@@ -97,6 +97,8 @@ def test_cli_rejects_with_reason_and_exit_1(valid, tmp_path, capsys):
 
 def test_every_file_in_leaderboards_is_valid():
     files = sorted(glob.glob(os.path.join(leaderboard_dir(), "**", "*.json"), recursive=True))
+    weights = os.path.join(leaderboard_dir(), "weights") + os.sep  # checkpoints; judged through their rows' hashes
+    files = [f for f in files if not f.startswith(weights)]
     assert any(os.path.basename(f) == "paper_reported.json" for f in files)
     for f in files:
         check_any(f)  # raises with the reason
