@@ -5,7 +5,7 @@
 #                                                          # held-out ones, 10-20 min
 #   bash scripts/train_agents.sh train AGENT SEED [STEPS]  # csot-train --recipe scratch, batch 32, resumable
 #   bash scripts/train_agents.sh export AGENT SEED [DIR]   # fp16 weights (default: trirelvla_agent/weights/AGENT/),
-#                                                          # re-planning after 4 actions of each chunk of 8
+#                                                          # re-planning after 4 actions of each chunk
 #   bash scripts/train_agents.sh row AGENT [DIR]           # leaderboard row: 30 episodes of every list, WORKERS=2
 #   bash scripts/train_agents.sh bars AGENT [DIR]          # every episode of the four train lists
 #
@@ -38,8 +38,9 @@ case "${1:-}" in
       --batch-size 32 --seed "$seed" --cache-dir "$DATA/cache" --save-every 1000 --log-every 50 \
       --output-dir "runs/train/$agent-s$seed" --resume ;;
   export)
-    .venv/bin/python -m trirelvla_agent.train.export "runs/train/$2-s$3" --agent "$2" ${4:+--out "$4"} \
-      --n-action-steps 4 ;;
+    replan=(--n-action-steps 4)
+    [ "$2" = openvla ] && replan=()  # decodes one action per step: no chunk to re-plan
+    .venv/bin/python -m trirelvla_agent.train.export "runs/train/$2-s$3" --agent "$2" ${4:+--out "$4"} "${replan[@]}" ;;
   row)
     name=$(basename "${3:-$2}")
     .venv/bin/csot-eval --agent "$2" ${3:+--checkpoint "$3"} --suite all --split all --episodes 30 --num-envs "$WORKERS" \
