@@ -67,8 +67,9 @@ def test_through_the_plugin_registry(monkeypatch, make_policy, tmp_path):
     eps = [importlib.metadata.EntryPoint("trirelvla_agent", ENTRY_POINT, registry.ENTRY_POINT_GROUP)]
     monkeypatch.setattr(registry, "_plugin_entry_points", lambda: {ep.name: ep for ep in eps})
     assert set(agent_entries()) <= set(registry.list_agents())
+    unshipped = next(n for n in IMAGE_AGENTS if shipped_weights(n) is None)  # an agent with no weights in the package
     with pytest.raises(MissingCheckpointError):
-        make_agent("cogvla")
+        make_agent(unshipped)
     policy, _ = make_policy("cogvla")
     policy.save_pretrained(tmp_path / "c")
     agent = make_agent("cogvla", str(tmp_path / "c"))
