@@ -37,6 +37,17 @@ def checkpoints(run_dir: str | Path) -> list[tuple[int, Path]]:
     return sorted(out)
 
 
+def spread_windows(policy, files: list[str], max_windows: int) -> Subset:
+    """`max_windows` windows of the demo `files` spread evenly over them (all if fewer), with the observation
+    history, chunk length and keys of `policy`: the same rows for every checkpoint of one agent."""
+    cfg = policy.config
+    windows = DemoWindowDataset(
+        files, obs_horizon=cfg.obs_horizon, action_horizon=cfg.chunk_size, keys=policy.dataset_keys
+    )
+    keep = np.linspace(0, len(windows) - 1, min(max_windows, len(windows))).astype(int)
+    return Subset(windows, keep.tolist())
+
+
 @torch.no_grad()
 def heldout_loss(policy, dataset, batch_size: int = 64, seed: int = 0) -> dict[str, float]:
     """Mean of each logged loss of `policy` over `dataset` (eval mode, fixed seed)."""
@@ -72,12 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     for step, folder in found:
         policy = policy_cls.from_pretrained(folder)
         if base is None:
-            cfg = policy.config
-            windows = DemoWindowDataset(
-                args.data, obs_horizon=cfg.obs_horizon, action_horizon=cfg.chunk_size, keys=policy.dataset_keys
-            )
-            keep = np.linspace(0, len(windows) - 1, min(args.max_windows, len(windows))).astype(int)
-            base = Subset(policy.training_dataset(windows), keep.tolist())
+            picked = spread_windows(policy, args.data, args.max_windows)
+            base = Subset(policy.training_dataset(picked.dataset), picked.indices)
         row = {"step": step, "checkpoint": str(folder), **heldout_loss(policy, base)}
         rows.append(row)
         print(f"step {step:6d}  " + "  ".join(f"{k}={v:.4f}" for k, v in row.items() if k.startswith("loss")))

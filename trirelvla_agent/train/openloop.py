@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, Subset
+from torch.utils.data import DataLoader
 
-from trirelvla_agent.data import DemoWindowDataset
 from trirelvla_agent.policies.factory import get_policy_class
+from trirelvla_agent.train.heldout import spread_windows
 
 
 def action_errors(pred: np.ndarray, target: np.ndarray) -> dict[str, float]:
@@ -80,14 +80,9 @@ def main(argv: list[str] | None = None) -> int:
     rows, subset, horizons = [], None, None
     for folder in args.checkpoints:
         policy = policy_cls.from_pretrained(folder)
-        cfg = policy.config
-        if subset is None or horizons != (cfg.obs_horizon, cfg.chunk_size):
-            horizons = (cfg.obs_horizon, cfg.chunk_size)
-            windows = DemoWindowDataset(
-                args.data, obs_horizon=cfg.obs_horizon, action_horizon=cfg.chunk_size, keys=policy.dataset_keys
-            )
-            keep = np.linspace(0, len(windows) - 1, min(args.max_windows, len(windows))).astype(int)
-            subset = Subset(windows, keep.tolist())
+        if subset is None or horizons != (policy.config.obs_horizon, policy.config.chunk_size):
+            horizons = (policy.config.obs_horizon, policy.config.chunk_size)
+            subset = spread_windows(policy, args.data, args.max_windows)
         row = {"checkpoint": str(folder), "windows": len(subset), **openloop_row(policy, subset)}
         rows.append(row)
         print(
