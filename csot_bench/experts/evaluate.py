@@ -40,6 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--suites", nargs="+", default=list(suite_names(external=False)))
     parser.add_argument("--splits", nargs="+", default=["train", "test"])
     parser.add_argument("--levels", nargs="+", type=int, default=[2])
+    parser.add_argument("--tasks", nargs="+", help="only these tasks (default: every task of each cell)")
     parser.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 per task")
     parser.add_argument("--threshold", type=float, default=0.9)
     parser.add_argument("--json", help="write the results to this file")
@@ -49,6 +50,8 @@ def main(argv: list[str] | None = None) -> int:
         for split in args.splits:
             for level in args.levels if split == "test" else [args.levels[0]]:
                 for task in get_suite(suite).tasks(split, level):
+                    if args.tasks and task not in args.tasks:
+                        continue
                     rate, failed = expert_success(suite, split, level, task, range(args.seeds))
                     rows.append(
                         {
@@ -64,6 +67,8 @@ def main(argv: list[str] | None = None) -> int:
                         f"{suite:9s} {split:5s} L{rows[-1]['level']} {task:13s} {rate:6.1%}  failed seeds {failed}",
                         flush=True,
                     )
+    if not rows:
+        parser.error(f"no (suite, split, level) cell has any of the tasks {args.tasks}")
     worst = min(r["success"] for r in rows)
     print(
         f"lowest expert success {worst:.1%} over {len(rows)} (suite, split, level, task) cells, {args.seeds} seeds each"
