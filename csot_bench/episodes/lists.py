@@ -22,7 +22,7 @@ from csot_bench.episodes.store import checksum  # noqa: F401  (checksum is part 
 from csot_bench.factors.pools import LEVELS
 from csot_bench.suites import Suite, get_suite, suite_names
 
-EPISODE_LIST_VERSION = "v2"
+EPISODE_LIST_VERSION = "v3"
 """Version of the core suites' lists (what results and leaderboard entries cite)."""
 LIST_DIR = os.path.join(os.path.dirname(__file__), "lists", EPISODE_LIST_VERSION)
 """Folder of the core suites' lists."""

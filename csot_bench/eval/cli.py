@@ -1,9 +1,11 @@
-"""`csot-eval`: score an agent on CSOT-Bench's fixed episode lists; `csot-eval merge`: join shards.
+"""`csot-eval`: score an agent on CSOT-Bench's fixed episode lists; `csot-eval merge`: join shards; `csot-eval
+carry`: start a run on a new list version from one on an earlier version.
 
     csot-eval --agent scripted --suite all --split all --num-envs 2 --out runs/scripted
     csot-eval --agent trirelvla --checkpoint ckpt/ --suite scene --split test --episodes 20
     csot-eval --agent random --shard 0/4 --out runs/r0   # ... shards 1/4 .. 3/4 anywhere, then
     csot-eval merge runs/r0 runs/r1 runs/r2 runs/r3 --out runs/random
+    csot-eval carry runs/old --out runs/new   # then the old run's command with --out runs/new
     csot-eval --list-agents
 
 Outputs in --out: config.json, results.jsonl (one line per finished episode), summary.json, summary_*.csv,
@@ -28,6 +30,7 @@ from csot_bench.cliargs import (
     field_docs,
     run_command,
 )
+from csot_bench.eval.carry import CarryError, carry_run
 from csot_bench.eval.config import HARNESS_FIELDS, EvalConfig, parse_shard
 from csot_bench.eval.merge import MergeError, merge_runs
 from csot_bench.eval.runner import ConfigMismatchError, run_eval
@@ -50,6 +53,7 @@ def _agent_kwargs(pairs: list[str]) -> dict:
 
 USAGE = """%(prog)s --agent AGENT [OPTIONS]
        %(prog)s merge DIR [DIR ...] --out OUT [--submit FILE] [--notes NOTES] [--no-plots]
+       %(prog)s carry DIR --out OUT
        %(prog)s --list-agents"""
 
 
@@ -91,6 +95,16 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--submit", metavar="FILE", help="also write a leaderboard submission to FILE")
     m.add_argument("--notes", default="", help="free text stored in the submission")
     m.add_argument("--no-plots", action="store_true", help="do not write the PNG plots")
+    c = sub.add_parser(
+        "carry",
+        help="start a run on the current episode lists from a run on an earlier version of them",
+        description="Write OUT: DIR's configuration on the current episode lists and DIR's records of every\n"
+        "list whose checksum did not change (the same episodes). Then run DIR's command with --out OUT: it\n"
+        "plays only the lists that were redrawn. Valid only where the simulator playing the carried lists'\n"
+        "episodes is unchanged since DIR ran.",
+    )
+    c.add_argument("dir", metavar="DIR", help="output directory of the earlier run (its --out)")
+    c.add_argument("--out", required=True, help="new directory for the run on the current lists")
     return p
 
 
@@ -125,6 +139,16 @@ def report(summary: dict, out_dir: str, plots: bool) -> None:
             summary["first_step_successes"],
         )
     print(f"summary: {paths['json']} (+ CSV, table1.txt{', PNG plots' if plots else ''})")
+
+
+def _carry(args: argparse.Namespace) -> int:
+    cfg, note = carry_run(args.dir, args.out)
+    print(
+        f"carried {note['carried_episodes']} episodes of {len(note['carried_lists'])} unchanged lists "
+        f"({note['source_list_version']} -> {note['list_version']}) into {cfg.out}; still to play: "
+        + (", ".join(note["lists_to_play"]) or "nothing")
+    )
+    return 0
 
 
 def _merge(args: argparse.Namespace) -> int:
@@ -200,6 +224,8 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
         if args.command == "merge":
             return run_command("csot-eval merge", lambda: _merge(args), errors=(MergeError, OSError))
+        if args.command == "carry":
+            return run_command("csot-eval carry", lambda: _carry(args), errors=(CarryError, OSError, ValueError))
         return _evaluate(args)
 
     return run_command("csot-eval", dispatch, errors=(AgentError, ConfigMismatchError, OSError))

@@ -92,7 +92,8 @@ def _leg_clear(p, q, rt: float, obstacles, reach, clearance: float = ROUTE_CLEAR
     return True
 
 
-def _route_steps(points) -> float:
+def route_steps(points) -> float:
+    """Estimate of the control steps a push route takes (LEG_STEPS, PUSH_STEP)."""
     legs = zip(points, points[1:])
     return sum(LEG_STEPS + math.hypot(q[0] - p[0], q[1] - p[1]) / PUSH_STEP for p, q in legs)
 
@@ -150,12 +151,12 @@ def push_routes(
     clearance: float = ROUTE_CLEARANCE,
 ):
     """The candidate push routes (target waypoints, the last the goal; `_arc_routes`) `clearance` clear of the
-    reference within `reach` (None: anywhere) that take at most ROUTE_STEPS by `_route_steps`, quickest first.
+    reference within `reach` (None: anywhere) that take at most ROUTE_STEPS by `route_steps`, quickest first.
     `tall_reference`: whether the reference is taller than PASS_UNDER (the hand's body must then pass beside it)."""
     others = [(reference[0], reference[1], rr, tall_reference)]
     routes = [
         points
         for points in _arc_routes(start, reference, rt, rr, relation, tall_reference, clearance)
-        if _route_steps(points) <= ROUTE_STEPS and route_clear(points, rt, others, reach, clearance)
+        if route_steps(points) <= ROUTE_STEPS and route_clear(points, rt, others, reach, clearance)
     ]
-    return sorted(routes, key=_route_steps)
+    return sorted(routes, key=route_steps)

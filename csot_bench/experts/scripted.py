@@ -9,6 +9,7 @@ top (reach). A per-episode `rng` perturbs heights, offsets and speed a little so
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -33,6 +34,7 @@ from csot_bench.experts.push_routes import (
     push_routes,
     rest_top,
     route_clear,
+    route_steps,
 )
 from csot_bench.factors.pools import OBJECT_CATEGORIES
 from csot_bench.sim import smallmath
@@ -41,6 +43,7 @@ from csot_bench.tasks.base import (
     REFERENCE,
     RELATION_DIRECTIONS,
     RELATION_GAP,
+    RELATION_SECTOR,
     TARGET,
     relation_goal,
     relation_holds_xy,
@@ -252,6 +255,13 @@ TALL_RATIO = 1.3
 TALL_DEPTH, TALL_RAMP, TALL_WAIT = 0.012, (0.1, 0.04), 25
 """Pushing a tall target: how far into it the hand aims (m), the speed limit's start and gain per step of a leg,
 and the most steps the hand waits above the next leg's start for the target to stop rocking."""
+CAPSULE_SPEED = 0.4
+"""Factor on the push speed for a capsule, which rolls only across its axis and, pushed at the full speed, rolls off
+the leg's line into the reference (object test L3: 77.5% of 40 seeds at the full speed, 87.5% at this factor)."""
+THIN_TOP, THIN_PUSH_Z = 0.025, 0.013
+"""A target whose top is below THIN_TOP (m; a disc) is pushed with the grip site at THIN_PUSH_Z instead of PUSH_Z
+(fingertips 4 mm above the table): at PUSH_Z the fingers ride up onto it and stall (object test L3 with both
+changes: 97.5%)."""
 
 
 def _rests_elsewhere(points, reference, rt: float, rr: float, relation: str) -> bool:
@@ -305,6 +315,21 @@ def expert_route(episode) -> list:
     return routes[0] if routes else [start, push_goal(reference, radii[TARGET], radii[REFERENCE], episode.relation)]
 
 
+REPLAN_ERROR = 0.04
+"""Distance (m) from a leg's end past which `PushExpert` plans the rest of its route again from where the target is
+(it also does so where the target comes to rest outside the relation's region after the last leg)."""
+MAX_REPLANS = 2
+"""Most times `PushExpert` plans its route again in an episode."""
+
+
+def layout_now(view: SimView, episode):
+    """`episode` with every object's table position replaced by where it is now (what a re-plan starts from)."""
+    objects = tuple(
+        replace(o, xy=(float(view.pos(i)[0]), float(view.pos(i)[1]))) for i, o in enumerate(episode.objects)
+    )
+    return replace(episode, objects=objects)
+
+
 def _segment_distance(p, a, b) -> float:
     """Distance from the point `p` to the segment from `a` to `b` (arrays, on the table plane)."""
     ab, ap = b - a, p - a
@@ -325,15 +350,39 @@ class PushExpert(Expert):
     The fingers close across the push line, so the palm's flat side pushes. A tall target (a can) leans about 14
     degrees onto its front rim while pushed and rolls off the line or falls if struck or stopped hard: the hand
     speeds up and slows down along each of its legs and waits for it to stop rocking before lowering behind it.
+    A target that ends a leg more than REPLAN_ERROR from the leg's end (it rolled or slid off the line), or comes to
+    rest after the last leg outside the relation's region, gets a new route from where it is, up to MAX_REPLANS
+    times and only while the route's estimate (`route_steps`) fits in the steps left.
     """
 
+    def act(self, view: SimView, episode) -> np.ndarray:
+        self.steps = getattr(self, "steps", 0) + 1
+        return super().act(view, episode)
+
     def plan(self, view: SimView, episode) -> None:
-        route = expert_route(episode)
+        self.route_replans = 0
+        self.gap = float(self.rng.uniform(0.025, 0.035))
+        self._follow(view, episode, expert_route(episode))
+
+    def replan(self, view: SimView, episode) -> bool:
+        """Plan the rest of the way from the current layout; False (nothing changes) if out of re-plans or time."""
+        if self.route_replans >= MAX_REPLANS:
+            return False
+        route = expert_route(layout_now(view, episode))
+        if route_steps(route) > episode.max_steps - self.steps:
+            return False
+        self.route_replans += 1
+        self._follow(view, episode, route)
+        self.phase, self.timer = 0, 0
+        return True
+
+    def _follow(self, view: SimView, episode, route) -> None:
         self.round = not OBJECT_CATEGORIES[episode.objects[TARGET].category].upright
+        self.capsule = episode.objects[TARGET].shape == "capsule"
+        self.push_z = PUSH_Z if view.top(TARGET) > THIN_TOP else THIN_PUSH_Z
         radius = half_extent_along(view, TARGET, np.array([1.0, 0.0]))
         self.tall = not self.round and view.half_height[TARGET] > TALL_RATIO * radius
-        gap = float(self.rng.uniform(0.025, 0.035))
-        goal = relation_goal(view, episode.relation, gap=gap, episode=episode)
+        goal = relation_goal(view, episode.relation, gap=self.gap, episode=episode)
         self.waypoints = [np.asarray(p, dtype=np.float64) for p in route[1:-1]] + [goal]
         self.leg, self.replans = 0, 0
         self.start_leg(view)
@@ -377,7 +426,7 @@ class PushExpert(Expert):
                 self.next_phase()
             return action
         if self.phase == 2:  # lower behind the object
-            action, err = servo(view, [*behind, PUSH_Z], yaw, CLOSED, 0.9)
+            action, err = servo(view, [*behind, self.push_z], yaw, CLOSED, 0.9)
             if err < 0.008 or self.timer > 30:
                 self.next_phase()
             return action
@@ -388,7 +437,7 @@ class PushExpert(Expert):
             if remaining < (slide if last else 0.01) or self.timer > 100:
                 if last:
                     self.next_phase()
-                else:
+                elif smallmath.norm(self.waypoints[self.leg] - obj) <= REPLAN_ERROR or not self.replan(view, episode):
                     self.leg += 1
                     self.start_leg(view)
                     self.phase, self.timer = 0, 0
@@ -397,7 +446,7 @@ class PushExpert(Expert):
                 self.backoff, self.line = self.line, direction
                 self.phase, self.timer = 0, 0
             depth = 0.01 if last else 0.025  # how far into the object the hand aims: the push speed
-            speed = 0.3 if last else 0.45
+            speed = (0.3 if last else 0.45) * (CAPSULE_SPEED if self.capsule else 1.0)
             if self.tall:  # it tips and rolls on its rim when struck or stopped hard: ramp the speed up and down
                 depth = min(depth, TALL_DEPTH)
                 ramp_down = float(np.clip(remaining / 0.04 * speed, 0.06, speed))
@@ -405,12 +454,29 @@ class PushExpert(Expert):
             if last:  # slow down toward the goal
                 speed = float(np.clip(remaining / 0.04 * speed, 0.06, speed))
             contact = obj - direction * (half_extent_along(view, TARGET, -direction) - depth)
-            action, _ = servo(view, [*contact, PUSH_Z], yaw, CLOSED, speed)
+            action, _ = servo(view, [*contact, self.push_z], yaw, CLOSED, speed)
             return action
         if self.timer == 1:  # back off and rise
             self.retreat = np.array([*(view.ee_pos()[:2] - self.line * 0.03), 0.1])
+        if self.timer > 15 and view.settled(TARGET) and not self._holds(view, episode):
+            self.replan(view, episode)  # the next step lines up for the new route's first leg
         action, _ = servo(view, self.retreat, yaw, CLOSED, 0.5)
         return action
+
+    def _holds(self, view: SimView, episode) -> bool:
+        """Whether the target rests inside the instructed relation's region, 5 mm short of its edges."""
+        radii = table_radii(episode)
+        target, reference = view.pos(TARGET)[:2], view.pos(REFERENCE)[:2]
+        ox, oy = target - reference
+        dx, dy = RELATION_DIRECTIONS[episode.relation]
+        distance = math.hypot(ox, oy)
+        lateral = abs(ox * dy - oy * dx)
+        inside = relation_holds_xy(episode.relation, target, reference, radii[TARGET], radii[REFERENCE])
+        return (
+            inside
+            and distance <= radii[TARGET] + radii[REFERENCE] + RELATION_GAP - 0.005
+            and (lateral <= distance * math.sin(RELATION_SECTOR) - 0.005)
+        )
 
 
 EXPERTS: dict[str, type[Expert]] = {

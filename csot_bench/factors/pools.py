@@ -147,7 +147,7 @@ DISTRACTORS: dict[str, Category] = {c.name: c for c in (
     Category("domino", "box", (0.025, 0.012, 0.006)),
     Category("pyramid", "pyramid4", (0.024, 0.02)),
     Category("wedge", "bar3", (0.012, 0.03)),
-    Category("egg", "ellipsoid", (0.016, 0.016, 0.028), upright=False),
+    Category("egg", "ellipsoid", (0.028, 0.016, 0.015), upright=False),  # on its side; on its tip it topples
     Category("pentagon", "prism5", (0.02, 0.01)),
 )}
 DISTRACTOR_POOLS = {"train": ("die", "marble", "peg", "domino"), "test": ("pyramid", "wedge", "egg", "pentagon")}
