@@ -12,6 +12,7 @@ import torch
 from csot_bench.agents import MissingCheckpointError, make_agent, registry
 from tests.agent.fixtures import observation
 from tests.baselines.conftest import IMAGE_AGENTS, RL_AGENTS
+from trirelvla_agent import eval_agent
 from trirelvla_agent.eval_agent import agent_entries, load_agent, shipped_weights
 from trirelvla_agent.policies.factory import available_agents
 
@@ -67,9 +68,10 @@ def test_through_the_plugin_registry(monkeypatch, make_policy, tmp_path):
     eps = [importlib.metadata.EntryPoint("trirelvla_agent", ENTRY_POINT, registry.ENTRY_POINT_GROUP)]
     monkeypatch.setattr(registry, "_plugin_entry_points", lambda: {ep.name: ep for ep in eps})
     assert set(agent_entries()) <= set(registry.list_agents())
-    unshipped = next(n for n in IMAGE_AGENTS if shipped_weights(n) is None)  # an agent with no weights in the package
-    with pytest.raises(MissingCheckpointError):
-        make_agent(unshipped)
+    with monkeypatch.context() as m:
+        m.setattr(eval_agent, "WEIGHTS_DIR", tmp_path / "none")  # as if the package shipped no weights
+        with pytest.raises(MissingCheckpointError):
+            make_agent("cogvla")
     policy, _ = make_policy("cogvla")
     policy.save_pretrained(tmp_path / "c")
     agent = make_agent("cogvla", str(tmp_path / "c"))
