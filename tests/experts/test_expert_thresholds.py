@@ -27,3 +27,14 @@ def test_expert_reaches_90_percent_everywhere(suite, split, level):
     for task in get_suite(suite).tasks(split, level):
         rate, failed = expert_success(suite, split, level, task, range(20))
         assert rate >= 0.9, f"{task} on {suite}/{split}/L{level}: {rate:.0%}, failed seeds {failed}"
+
+
+def test_evaluate_cli_selects_tasks(capsys):
+    from csot_bench.experts.evaluate import main
+
+    assert main(["--suites", "task", "--splits", "train", "--tasks", "reach", "--seeds", "1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 2 and " reach " in lines[0] and "over 1 " in lines[1]
+    with pytest.raises(SystemExit):
+        main(["--tasks", "no-such-task", "--seeds", "1"])
+    assert "no-such-task" in capsys.readouterr().err
