@@ -102,7 +102,7 @@ def test_merge_is_a_subcommand_with_its_own_help(capsys):
         (["--agent", "random", "--cameras", "top"], "csot-eval: argument --cameras: invalid choice: 'top'"),
         (["--agent", "random", "--agent-arg", "rgb"], "csot-eval: --agent-arg takes KEY=VALUE, got 'rgb'"),
         (["--agent", "random", "--no-such-flag"], "csot-eval: unrecognized arguments: --no-such-flag"),
-        (["evaluate"], "csot-eval: argument COMMAND: invalid choice: 'evaluate' (choose from 'merge')"),
+        (["evaluate"], "csot-eval: argument COMMAND: invalid choice: 'evaluate' (choose from 'merge', 'carry')"),
         (["merge"], "csot-eval merge: the following arguments are required: DIR, --out"),
     ],
 )
