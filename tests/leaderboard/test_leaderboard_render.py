@@ -10,6 +10,7 @@ import shutil
 import pytest
 from leaderboard_helpers import make_submission
 
+from csot_bench.episodes.lists import EPISODE_LIST_VERSION
 from csot_bench.leaderboard.paper import check_paper_file, extract_table1
 from csot_bench.leaderboard.paths import leaderboard_dir
 from csot_bench.leaderboard.render import render
@@ -31,6 +32,7 @@ def test_render_sorts_and_separates(tmp_path):
         text = render(str(root))
     finally:
         del os.environ["CSOT_LEADERBOARD_DIR"]
+    assert f"fixed episode lists {EPISODE_LIST_VERSION} (every row validated" in text
     measured, paper = text.split("## Reported in the paper (not comparable)")
     rows = [ln for ln in measured.split("### Per suite")[0].splitlines() if ln.startswith("| ") and "Agent" not in ln]
     assert [r.split("|")[1].strip() for r in rows] == ["strong", "weak", "weak (weak-s1)", "oracle † (privileged)"]
