@@ -92,11 +92,25 @@ def table(pairs: Iterable[Pair]) -> dict[tuple[str, str], float]:
     return {(p.guess, p.instructed): p.rate for p in pairs}
 
 
-def read_table(path: str) -> dict[tuple[str, str], float]:
-    """The table of a `--json` file."""
+def read_pairs(path: str) -> list[Pair]:
+    """The pairs of a `--json` file."""
     with open(path) as f:
         rows = json.load(f)["pairs"]
-    return table(Pair(r["guess"], r["instructed"], r["episodes"], r["successes"]) for r in rows)
+    return [Pair(r["guess"], r["instructed"], r["episodes"], r["successes"]) for r in rows]
+
+
+def pooled(pairs: Iterable[Pair]) -> list[Pair]:
+    """Pairs of the same (guess, instructed) summed: tables measured on several cells as one."""
+    counts: dict[tuple[str, str], list[int]] = defaultdict(lambda: [0, 0])
+    for p in pairs:
+        counts[(p.guess, p.instructed)][0] += p.episodes
+        counts[(p.guess, p.instructed)][1] += p.successes
+    return [Pair(g, i, n, k) for (g, i), (n, k) in sorted(counts.items())]
+
+
+def read_table(path: str) -> dict[tuple[str, str], float]:
+    """The table of a `--json` file."""
+    return table(read_pairs(path))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -25,8 +25,9 @@ def test_expert_succeeds_on_fixed_seeds(suite, split, level, task):
 @pytest.mark.parametrize("suite", ["scene", "object", "task", "compound"])
 @pytest.mark.parametrize("split,level", [("train", 1), ("test", 1), ("test", 2), ("test", 3)])
 def test_expert_reaches_90_percent_everywhere(suite, split, level):
-    """Every cell at 90% or more over its tasks, and no task of a cell below 80% (push, whose target may have to
-    go around the reference and can roll or slide off a leg, is the one task that falls between the two)."""
+    """Every cell at 90% or more over its tasks, and no task of a cell below 80%: a task may fall between the two
+    (push, whose target may have to go around the reference and can roll or slide off a leg; place-in on the far
+    Object placements)."""
     rates = {}
     for task in get_suite(suite).tasks(split, level):
         rate, failed = expert_success(suite, split, level, task, range(20))
